@@ -1,14 +1,14 @@
 """The fast writers of a study's files give the bytes of the reference writers: a float table's
 CSV is ``DataFrame.to_csv(index=False, float_format="%.10g")`` byte for byte (pandas is the
-reference), and files written on a FileWriter's threads are the files written one by one."""
+reference), and an OpenSim Storage file's rows are Python's own ``f"{v:.12g}"`` of every value."""
 from __future__ import annotations
 
 import numpy as np
 import pandas as pd
 import pytest
 
-from paretoexo.io.storage import atomic_write_text
-from paretoexo.sweep.outputs import FLOAT_FORMAT, FileWriter, csv_text
+from paretoexo.io.storage import read_table, write_table
+from paretoexo.sweep.outputs import FLOAT_FORMAT, csv_text
 
 
 def _reference(frame: pd.DataFrame) -> str:
@@ -35,22 +35,15 @@ def test_other_tables_are_pandas_bytes(frame):
     assert csv_text(frame) == _reference(frame)
 
 
-def test_threaded_files_are_the_files_written_one_by_one(tmp_path):
-    texts = {f"sub{i % 3}/file{i}.txt": f"line {i}\n" * (i + 1) for i in range(40)}
-    with FileWriter(8) as writer:
-        for name, text in texts.items():
-            writer.text(tmp_path / "threads" / name, text)
-    for name, text in texts.items():
-        atomic_write_text(tmp_path / "serial" / name, text)
-        assert (tmp_path / "threads" / name).read_bytes() == \
-            (tmp_path / "serial" / name).read_bytes()
-
-
-def test_a_failed_write_is_raised_when_the_writer_closes(tmp_path):
-    (tmp_path / "taken").write_text("a file where a folder should be")
-    writer = FileWriter(4)
-    writer.text(tmp_path / "ok.txt", "fine\n")
-    writer.text(tmp_path / "taken" / "inside.txt", "cannot be written\n")
-    with pytest.raises(OSError):
-        writer.close()
-    assert (tmp_path / "ok.txt").read_text() == "fine\n"
+def test_storage_rows_are_pythons_own_format(tmp_path):
+    rng = np.random.default_rng(12)
+    time = np.linspace(0.2, 1.4, 57)
+    data = rng.normal(size=(57, 4)) * 10.0 ** rng.integers(-200, 200, (57, 4))
+    data[:5, 0] = [-0.0, np.inf, -np.inf, np.nan, 5e-324]
+    path = write_table(tmp_path / "t.sto", time=time, columns=["a", "b_tx", "c", "d"],
+                       data=data, name="t", in_degrees=False)
+    rows = path.read_text().split("endheader\n", 1)[1].splitlines()[1:]
+    assert rows == ["\t".join(f"{v:.12g}" for v in (t, *row)) for t, row in zip(time, data)]
+    finite = write_table(tmp_path / "f.sto", time=time[5:], columns=["a", "b_tx", "c", "d"],
+                         data=data[5:], name="f", in_degrees=False)
+    np.testing.assert_allclose(read_table(finite, check_time=False).data, data[5:], rtol=1e-11)

@@ -488,6 +488,7 @@ def profile_figure(profiles: dict, pareto: pd.DataFrame, summary: pd.DataFrame, 
     powers = front["power_W_per_kg_mean"].to_numpy(float)
     lo, hi = (float(powers.min()), float(powers.max())) if len(powers) else (0.0, 1.0)
     net = None
+    traces, cells_of = [], []         # added in one call: plotly lays out each call anew
     for (_, point), power in zip(front.iterrows(), powers):
         prof = mean_profiles(profiles, pareto, config, condition, point["label"],
                              point["hip_cap_Nm"], point["knee_cap_Nm"], signs)
@@ -498,19 +499,22 @@ def profile_figure(profiles: dict, pareto: pd.DataFrame, summary: pd.DataFrame, 
         caps = "uncapped" if ideal else f"{caps_text(point)} N m"
         name = f"{tie_label(point['label'], ties)} ({caps}, {power:.2f} W/kg)"
         for k, (row, col, column) in enumerate(_PROFILE_PANELS):
-            fig.add_trace(go.Scatter(
+            traces.append(go.Scatter(
                 x=prof["percent"], y=prof[column], mode="lines", name=name,
                 line={"color": colour, "width": 3 if ideal else 1.6},
                 legendgroup=point["label"], showlegend=k == 0,
-                hovertemplate=f"{point['label']}: %{{y:.1f}} N m at %{{x:.0f}} %<extra></extra>"),
-                row=row, col=col)
+                hovertemplate=f"{point['label']}: %{{y:.1f}} N m at %{{x:.0f}} %<extra></extra>"))
+            cells_of.append((row, col))
     if net is not None:
         for col, joint in enumerate(JOINTS, 1):
-            fig.add_trace(go.Scatter(
+            traces.append(go.Scatter(
                 x=net["percent"], y=net[f"{joint}_net"], mode="lines",
                 line={"color": "#555555", "dash": "dash", "width": 2.5},
                 name="net joint moment (inverse dynamics)", legendgroup="net",
-                showlegend=col == 1), row=1, col=col)
+                showlegend=col == 1))
+            cells_of.append((1, col))
+    if traces:
+        fig.add_traces(traces, rows=[r for r, _ in cells_of], cols=[c for _, c in cells_of])
     if len(powers) and hi > lo:
         fig.add_trace(go.Scatter(
             x=[None], y=[None], mode="markers", showlegend=False, hoverinfo="skip",

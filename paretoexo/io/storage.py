@@ -11,6 +11,7 @@ import math
 import os
 import tempfile
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -259,8 +260,9 @@ def converted_to_radians(table: Table, rotational=None) -> Table:
 
 def write_table(path, table: Table | None = None, *, time=None, columns=None, data=None,
                 name: str | None = None, in_degrees: bool | None = None,
-                extra_header: dict[str, str] | None = None) -> Path:
-    """Write an OpenSim Storage file atomically (a temporary file, then a rename).
+                extra_header: dict[str, str] | None = None, durable: bool = True) -> Path:
+    """Write an OpenSim Storage file atomically (a temporary file, then a rename;
+    ``durable`` as :func:`atomic_write_bytes` takes it).
 
     Give either a :class:`Table` or ``time``, ``columns`` and ``data``. Raises
     :class:`InputError` naming ``path`` and the column before anything is written where
@@ -284,9 +286,9 @@ def write_table(path, table: Table | None = None, *, time=None, columns=None, da
                      f"{_header_text(path, f'header {key}', value)}")
     lines.append("endheader")
     lines.append("\t".join(["time", *table.columns]))
-    for t, row in zip(time, data):
-        lines.append("\t".join(f"{v:.12g}" for v in (t, *row)))
-    return atomic_write_text(path, "\n".join(lines) + "\n")
+    row = "\t".join(["%.12g"] * (len(table.columns) + 1))    # printf: as f"{v:.12g}" writes
+    lines += [row % tuple(values) for values in np.column_stack([time, data]).tolist()]
+    return atomic_write_text(path, "\n".join(lines) + "\n", durable=durable)
 
 
 def _checked_payload(path, table: Table) -> tuple[np.ndarray, np.ndarray]:
@@ -325,9 +327,10 @@ def sha256_file(path) -> str:
     return h.hexdigest()
 
 
-def atomic_write_text(path, text: str) -> Path:
-    """Write ``text`` to ``path`` so that readers never see a half-written file."""
-    return atomic_write_bytes(path, text.encode())
+def atomic_write_text(path, text: str, durable: bool = True) -> Path:
+    """Write ``text`` to ``path`` so that readers never see a half-written file
+    (:func:`atomic_write_bytes`)."""
+    return atomic_write_bytes(path, text.encode(), durable)
 
 
 def _read_umask() -> int:
@@ -341,9 +344,14 @@ def _read_umask() -> int:
 _UMASK = _read_umask()
 
 
-def atomic_write_bytes(path, payload: bytes) -> Path:
+def atomic_write_bytes(path, payload: bytes, durable: bool = True) -> Path:
     """Write ``payload`` to a temporary file beside ``path``, fsync it, then rename it over
-    ``path``: readers see the old file or the new one, never a half-written one."""
+    ``path``: readers see the old file or the new one, never a half-written one.
+
+    ``durable=False`` skips the fsync (about a millisecond a file here): the rename still
+    makes the file whole or absent to any process, and a writer of many files makes them
+    durable together with one :func:`sync_filesystem` (a study's staging folder before its
+    swap, the simulation cache after a batch, whose entries are also checked on reading)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
@@ -352,10 +360,53 @@ def atomic_write_bytes(path, payload: bytes) -> Path:
         with os.fdopen(fd, "wb") as fh:
             fh.write(payload)
             fh.flush()
-            os.fsync(fh.fileno())
+            if durable:
+                os.fsync(fh.fileno())
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
     return path
+
+
+def sync_filesystem(path) -> None:
+    """Flush every written file of the filesystem that holds ``path`` to its disk: one
+    ``syncfs(2)`` on Linux (``os.sync`` elsewhere), the durability of many
+    ``atomic_write_bytes(..., durable=False)`` files at the cost of one call."""
+    syncfs = _syncfs()
+    if syncfs is None:
+        os.sync()
+        return
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        if syncfs(fd) != 0:
+            os.sync()
+    finally:
+        os.close(fd)
+
+
+@lru_cache(maxsize=1)
+def _syncfs():
+    """libc's ``syncfs``, or None where the system has none."""
+    import ctypes
+
+    try:
+        return ctypes.CDLL(None, use_errno=True).syncfs
+    except (OSError, AttributeError):
+        return None
+
+
+def npz_bytes(arrays: dict, level: int = 1) -> bytes:
+    """``arrays`` as the bytes of a compressed ``.npz`` that :func:`numpy.load` reads (no
+    pickles), deflated at ``level``: 1 writes in about half the time of
+    :func:`numpy.savez_compressed`'s default for a few per cent more bytes."""
+    import io
+    import zipfile
+
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED, compresslevel=level) as archive:
+        for name, value in arrays.items():
+            with archive.open(f"{name}.npy", "w", force_zip64=True) as fh:
+                np.lib.format.write_array(fh, np.asanyarray(value), allow_pickle=False)
+    return buf.getvalue()

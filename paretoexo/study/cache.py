@@ -19,7 +19,7 @@ import warnings
 from functools import lru_cache
 from pathlib import Path
 
-from paretoexo.io.storage import atomic_write_bytes
+from paretoexo.io.storage import atomic_write_bytes, sync_filesystem
 from paretoexo.sweep.points import DesignPoint
 from paretoexo.sweep.simulate import (PointResult, point_result_digest, point_result_from_bytes,
                                       point_result_to_bytes)
@@ -96,11 +96,21 @@ class SimulationCache:
     def path(self, key: str) -> Path:
         return self.folder / f"{key}.npz"
 
-    def store(self, key: str, result: PointResult) -> Path:
-        """Write a result atomically, recording its key and the sha256 of its body."""
+    def store(self, key: str, result: PointResult, durable: bool = True) -> Path:
+        """Write a result atomically, recording its key and the sha256 of its body
+        (``durable=False``: no fsync; :meth:`store_all` makes a batch durable at once)."""
         record = point_result_to_bytes(result, extra={
             "cache_key": key, "content_sha256": point_result_digest(result)})
-        return atomic_write_bytes(self.path(key), record)
+        return atomic_write_bytes(self.path(key), record, durable)
+
+    def store_all(self, pairs) -> None:
+        """Store every (key, result) of ``pairs``, then flush them to disk with one
+        :func:`paretoexo.io.storage.sync_filesystem` (one call, not one fsync per entry)."""
+        pairs = list(pairs)
+        for key, result in pairs:
+            self.store(key, result, durable=False)
+        if pairs:
+            sync_filesystem(self.folder)
 
     def load(self, key: str, point: DesignPoint) -> PointResult | None:
         """The stored result of ``key``, relabelled as ``point``; None if absent. A corrupt

@@ -21,8 +21,8 @@ def write_study(out: Path, tables, trial_files, reporter=None,
     from paretoexo.analysis.figures import report_figures, write_figures
     from paretoexo.analysis.report import report_html
     from paretoexo.analysis.stats import compute_stats, stats_csv_text, stats_markdown
-    from paretoexo.io.storage import atomic_write_text
-    from paretoexo.sweep.outputs import FileWriter, csv_text
+    from paretoexo.io.storage import atomic_write_text, sync_filesystem
+    from paretoexo.sweep.outputs import csv_text
 
     out = Path(out)
     if out.exists() and not out.is_dir():
@@ -38,24 +38,24 @@ def write_study(out: Path, tables, trial_files, reporter=None,
     try:
         clock = _time.perf_counter()
         trial_folders = start_trial_folders(stage, tables, trial_files, jobs)
-        with FileWriter() as writer:
-            if (out / "optimized_front.csv").is_file():     # paretoexo optimize's, kept
-                import pandas as pd
+        if (out / "optimized_front.csv").is_file():     # paretoexo optimize's, kept
+            import pandas as pd
 
-                tables.optimized = pd.read_csv(out / "optimized_front.csv")
-            writer.text(stage / "hypervolume.csv", csv_text(tables.hypervolume))
-            if getattr(tables, "assist", None) is not None:    # the [assist] savings
-                writer.text(stage / "assist.csv", csv_text(tables.assist))
-            for name, text in tables.file_texts().items():
-                writer.text(stage / name, text)
-            clock = _stage(reporter, "tables and profiles formatted", clock)
+            tables.optimized = pd.read_csv(out / "optimized_front.csv")
+        texts = {"hypervolume.csv": csv_text(tables.hypervolume), **tables.file_texts()}
+        if getattr(tables, "assist", None) is not None:    # the [assist] savings
+            texts["assist.csv"] = csv_text(tables.assist)
+        clock = _stage(reporter, "tables and profiles formatted", clock)
+        for name, text in texts.items():
+            atomic_write_text(stage / name, text, durable=False)
         clock = _stage(reporter, "tables and profiles written", clock)
         stats = compute_stats(tables)
-        atomic_write_text(stage / "stats.csv", stats_csv_text(stats))
-        atomic_write_text(stage / "stats.md", stats_markdown(stats, tables.name))
+        atomic_write_text(stage / "stats.csv", stats_csv_text(stats), durable=False)
+        atomic_write_text(stage / "stats.md", stats_markdown(stats, tables.name), durable=False)
         clock = _stage(reporter, "statistics", clock)
         drawn = report_figures(tables, stats)
-        atomic_write_text(stage / "report.html", report_html(tables, stats, drawn))
+        atomic_write_text(stage / "report.html", report_html(tables, stats, drawn),
+                          durable=False)
         clock = _stage(reporter, "report", clock)
         trial_folders()
         clock = _stage(reporter, "trial folders waited for", clock)
@@ -65,6 +65,7 @@ def write_study(out: Path, tables, trial_files, reporter=None,
         for name in KEPT_ACROSS_RUNS:       # written by other commands into the same folder
             if (out / name).is_file():
                 shutil.copy2(out / name, stage / name)
+        sync_filesystem(stage)              # every file on disk before the swap
         replace_folder(stage, out)
     finally:
         if trial_folders is not None and sys.exc_info()[0] is not None:
@@ -81,17 +82,15 @@ def start_trial_folders(stage: Path, tables, trial_files, jobs: int):
     ``stage/trials``: here, at once, for one job; else started on ``jobs`` loky worker
     processes (the pool of the simulations, reused), one call per trial. Returns the function
     that waits for them (raising a worker's error)."""
-    from paretoexo.sweep.outputs import (FileWriter, cycle_span, write_trial_folder,
-                                         write_trial_outputs)
+    from paretoexo.sweep.outputs import cycle_span, write_trial_folder, write_trial_outputs
 
     if jobs <= 1 or len(trial_files) <= 1:
         frames: dict = {}
         for (key, point), frame in tables.profiles.items():
             frames.setdefault(key, {})[point] = frame
-        with FileWriter() as writer:
-            for key, trial, results, rows in trial_files:
-                write_trial_outputs(stage / "trials" / key, trial, results, rows, writer,
-                                    frames.get(key))
+        for key, trial, results, rows in trial_files:
+            write_trial_outputs(stage / "trials" / key, trial, results, rows, False,
+                                frames.get(key))
         return lambda: None
     from joblib import Parallel, delayed, parallel_config
 

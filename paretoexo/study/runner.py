@@ -101,30 +101,11 @@ def _solve_group(bundle, points, keys, solve_options: dict, metabolic_options: d
                               joint_loads=joint_loads)
     failed = next((r for r in results if isinstance(r, SolverError)), None)
     if cache_dir is not None:
-        store_results(SimulationCache(cache_dir), [(k, r) for k, r in zip(keys, results)
-                                                   if not isinstance(r, SolverError)])
+        SimulationCache(cache_dir).store_all((k, r) for k, r in zip(keys, results)
+                                             if not isinstance(r, SolverError))
     if failed is not None:
         raise failed
     return list(zip(keys, results)), _time.perf_counter() - start
-
-
-#: Threads that store a group's results in the cache: each entry's fsync waits on the disk
-#: (:func:`paretoexo.io.storage.atomic_write_bytes`), and the waits of many entries overlap.
-STORE_THREADS = 8
-
-
-def store_results(cache: SimulationCache, pairs) -> None:
-    """Store every (key, result) of ``pairs`` in ``cache`` (:meth:`SimulationCache.store`) on
-    :data:`STORE_THREADS` threads; returns when every entry is written, raising the first
-    error."""
-    from concurrent.futures import ThreadPoolExecutor
-
-    if len(pairs) <= 1:
-        for key, result in pairs:
-            cache.store(key, result)
-        return
-    with ThreadPoolExecutor(min(STORE_THREADS, len(pairs)), "paretoexo-cache") as pool:
-        list(pool.map(lambda pair: cache.store(*pair), pairs))
 
 
 class Reporter:

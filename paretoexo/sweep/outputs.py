@@ -1,13 +1,11 @@
 """The files of a trial's sweep: its Pareto CSV, the muscle impulses and the assistance
 profiles (CSV and OpenSim ``.sto``). Every file is written atomically and byte-reproducibly
-(:func:`paretoexo.io.storage.atomic_write_bytes`: a temporary file, fsync, rename), on a
-:class:`FileWriter`'s threads where the caller gives one: the fsync of a file waits on the
-disk, not on the processor, so the waits of many files overlap."""
+(:func:`paretoexo.io.storage.atomic_write_bytes`: a temporary file, then a rename);
+``durable=False`` leaves the fsync to the caller, who makes a whole folder durable with one
+:func:`paretoexo.io.storage.sync_filesystem` (a study's staging folder before its swap)."""
 from __future__ import annotations
 
 import re
-import threading
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -48,49 +46,6 @@ def float_csv_text(columns: list[str], matrix: np.ndarray) -> str:
     return "\n".join(lines) + "\n"
 
 
-class FileWriter:
-    """Writes files atomically (:func:`paretoexo.io.storage.atomic_write_text`,
-    :func:`paretoexo.io.storage.write_table`) on ``threads`` threads; ``threads=0`` writes each
-    file at once, in the caller's thread. :meth:`close` (or the end of a ``with`` block) waits
-    for every file and raises the first error."""
-
-    def __init__(self, threads: int = 16):
-        self._pool = ThreadPoolExecutor(threads, "paretoexo-write") if threads > 0 else None
-        self._futures: list = []
-        self._lock = threading.Lock()
-
-    def _submit(self, function, *args, **kwargs) -> Path:
-        if self._pool is None:
-            return function(*args, **kwargs)
-        future = self._pool.submit(function, *args, **kwargs)
-        with self._lock:
-            self._futures.append(future)
-        return Path(args[0])
-
-    def text(self, path, text: str) -> Path:
-        """Write ``text`` to ``path``."""
-        return self._submit(atomic_write_text, path, text)
-
-    def table(self, path, **table) -> Path:
-        """Write an OpenSim Storage file (the keywords of :func:`write_table`)."""
-        return self._submit(write_table, path, **table)
-
-    def close(self) -> None:
-        if self._pool is None:
-            return
-        self._pool.shutdown(wait=True)
-        errors = [f.exception() for f in self._futures if f.exception() is not None]
-        self._futures = []
-        if errors:
-            raise errors[0]
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-
 def pareto_frame(rows: list[dict]) -> pd.DataFrame:
     """Rows as a table with the :data:`PARETO_COLUMNS` first, in that order."""
     frame = pd.DataFrame(rows)
@@ -98,9 +53,9 @@ def pareto_frame(rows: list[dict]) -> pd.DataFrame:
                                                    if c not in PARETO_COLUMNS])
 
 
-def write_pareto_csv(path, rows: list[dict], writer: FileWriter | None = None) -> Path:
+def write_pareto_csv(path, rows: list[dict], durable: bool = True) -> Path:
     """The Pareto CSV of ``rows``."""
-    return (writer or FileWriter(0)).text(path, csv_text(pareto_frame(rows)))
+    return atomic_write_text(path, csv_text(pareto_frame(rows)), durable)
 
 
 def muscle_impulse_frame(results: list[PointResult]) -> pd.DataFrame:
@@ -141,14 +96,13 @@ def cycle_span(trial) -> tuple:
     return trial.time[0], trial.duration
 
 
-def write_profiles(folder, trial, results: list[PointResult], writer: FileWriter | None = None,
+def write_profiles(folder, trial, results: list[PointResult], durable: bool = True,
                    frames: dict | None = None) -> list[Path]:
     """A CSV and an OpenSim ``.sto`` (over the cycle's own time axis) per assisted point,
     named by :func:`profile_stem`. ``trial``: the trial, or its :func:`cycle_span`.
     ``frames``: the :func:`profile_frame` of each point where the caller has them, by point
     key (else they are built here)."""
     folder = Path(folder)
-    writer = writer or FileWriter(0)
     start, duration = trial if isinstance(trial, tuple) else cycle_span(trial)
     written = []
     for r in results:
@@ -157,31 +111,29 @@ def write_profiles(folder, trial, results: list[PointResult], writer: FileWriter
         frame = (frames or {}).get(r.point.key)
         frame = profile_frame(r) if frame is None else frame
         stem = point_profile_stem(r.point)
-        written.append(writer.text(folder / f"{stem}.csv", csv_text(frame)))
+        columns, matrix = [str(c) for c in frame.columns], frame.to_numpy(float)
+        written.append(atomic_write_text(folder / f"{stem}.csv", csv_text(frame), durable))
         time = start + r.percent / 100.0 * duration
-        cols = list(frame.columns[1:])
-        written.append(writer.table(folder / f"{stem}.sto", time=time, columns=cols,
-                                    data=frame[cols].to_numpy(),
-                                    name=f"ParetoExo assistance {stem} (N m)", in_degrees=False))
+        written.append(write_table(folder / f"{stem}.sto", time=time, columns=columns[1:],
+                                   data=matrix[:, 1:], name=f"ParetoExo assistance {stem} (N m)",
+                                   in_degrees=False, durable=durable))
     return written
 
 
 def write_trial_outputs(folder, trial, results: list[PointResult], rows: list[dict],
-                        writer: FileWriter | None = None, frames: dict | None = None) -> list[Path]:
+                        durable: bool = True, frames: dict | None = None) -> list[Path]:
     """``pareto.csv``, ``muscle_impulse_Ns.csv`` and ``profiles/`` of one trial in ``folder``
-    (on ``writer``'s threads where given; ``trial`` and ``frames`` as :func:`write_profiles`
-    takes them)."""
+    (``durable``, ``trial`` and ``frames`` as :func:`write_profiles` takes them)."""
     folder = Path(folder)
-    writer = writer or FileWriter(0)
-    written = [write_pareto_csv(folder / "pareto.csv", rows, writer),
-               writer.text(folder / "muscle_impulse_Ns.csv",
-                           csv_text(muscle_impulse_frame(results)))]
-    return written + write_profiles(folder / "profiles", trial, results, writer, frames)
+    written = [write_pareto_csv(folder / "pareto.csv", rows, durable),
+               atomic_write_text(folder / "muscle_impulse_Ns.csv",
+                                 csv_text(muscle_impulse_frame(results)), durable)]
+    return written + write_profiles(folder / "profiles", trial, results, durable, frames)
 
 
 def write_trial_folder(folder, span: tuple, results: list[PointResult], rows: list[dict]) -> int:
-    """In a worker process: :func:`write_trial_outputs` on its own :class:`FileWriter`, the
-    trial given by its :func:`cycle_span` (the bundle's arrays need not travel). Returns the
-    number of files written."""
-    with FileWriter() as writer:
-        return len(write_trial_outputs(folder, span, results, rows, writer))
+    """In a worker process: :func:`write_trial_outputs` into a staging folder (not durable:
+    the study makes the whole folder durable before its swap), the trial given by its
+    :func:`cycle_span` (the bundle's arrays need not travel). Returns the number of files
+    written."""
+    return len(write_trial_outputs(folder, span, results, rows, durable=False))

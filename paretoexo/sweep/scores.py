@@ -67,5 +67,5 @@ def reserve_use(solution) -> tuple[float, float, bool]:
 
 def muscle_impulse(time, muscles, forces) -> dict[str, float]:
     """Integral of each muscle's tendon force over the cycle (N s)."""
-    forces = np.asarray(forces, float)
-    return {m: float(np.trapezoid(forces[:, i], time)) for i, m in enumerate(muscles)}
+    impulses = np.trapezoid(np.asarray(forces, float), np.asarray(time, float), axis=0)
+    return dict(zip(muscles, impulses.tolist()))

@@ -13,6 +13,7 @@ import numpy as np
 
 from paretoexo.core.device import actuator_coordinate
 from paretoexo.errors import SolverError
+from paretoexo.io.storage import npz_bytes
 from paretoexo.sweep.points import DesignPoint
 from paretoexo.sweep.scores import PowerScores, device_power, muscle_impulse, reserve_use
 
@@ -178,10 +179,8 @@ def point_result_to_bytes(result: PointResult, extra: dict | None = None) -> byt
     """A point result as ``.npz`` bytes: scalars as JSON metadata (with ``extra``), arrays as
     arrays."""
     meta = {**_scalars(result), **(extra or {})}
-    buf = io.BytesIO()
-    np.savez_compressed(buf, __metadata__=np.array(json.dumps(meta, sort_keys=True)),
-                        **{k: getattr(result, k) for k in _ARRAYS})
-    return buf.getvalue()
+    return npz_bytes({"__metadata__": np.array(json.dumps(meta, sort_keys=True)),
+                      **{k: getattr(result, k) for k in _ARRAYS}})
 
 
 def point_result_from_bytes(payload: bytes) -> tuple[PointResult, dict]:
