@@ -248,10 +248,16 @@ def test_a_geared_module_reflects_both_ratios():
     swapped = type(act)(**{**act.__dict__, "peak_motor_torque": module.peak_motor_torque,
                            "motor_inertia": module.motor_inertia})
     assert swapped.reflected_inertia(50.0) == pytest.approx(n ** 2 * 753.4788e-7, rel=1e-9)
-    # the shipped designs' module has no mass of its own (Table I's segment masses include
-    # it), so a module of known mass cannot replace it: the mass change is unknown
-    with pytest.raises(InputError, match="mass change is unknown"):
-        with_actuator(design, module)
+    # in the shipped designs it replaces the paper's 1.5 kg module: per side both bi modules
+    # sit at the waist, 4.5 + 2 x (0.621 - 1.5) kg, and every joint reflects the new inertia
+    light = with_actuator(design, module)
+    assert light.segments["waist"].mass == pytest.approx(4.5 + 2 * (0.621 - 1.5), abs=1e-12)
+    assert light.segments["thigh"].mass == pytest.approx(1.0, abs=1e-12)
+    assert light.actuators["knee"].reflected_inertia(50.0) == pytest.approx(
+        n ** 2 * 753.4788e-7, rel=1e-9)
+    mono = with_actuator(load_design(MONO), module)
+    assert mono.segments["thigh"].mass == pytest.approx(2.5 + 0.621 - 1.5, abs=1e-12)
+    assert mono.segments["waist"].mass == pytest.approx(3.0 + 0.621 - 1.5, abs=1e-12)
 
 
 @pytest.mark.parametrize("entry, field, message", [

@@ -158,8 +158,21 @@ def test_replacing_the_module_moves_mass_and_inertia(tmp_path):
 def test_the_paper_module_leaves_a_design_as_it_is():
     catalogue = load_catalogue()
     design = load_design("bi-articular")
-    assert "paper-module" in catalogue and catalogue["paper-module"].mass is None
+    assert "paper-module" in catalogue
     assert with_actuator(design, catalogue["paper-module"], catalogue) is design
+
+
+def test_the_paper_modules_mass_is_what_moves_with_the_knee_module():
+    """Table I's masses, as the shipped designs hold them: from mono to bi the knee module
+    moves from the thigh to the waist and its mass with it (identical modules, placement
+    decides the segment masses), so thigh loss = waist gain = one module's mass."""
+    mono, bi = load_design("mono-articular"), load_design("bi-articular")
+    assert mono.actuators["knee"].mounted_on == "thigh" and bi.actuators["knee"].mounted_on == "waist"
+    moved_to_waist = bi.segments["waist"].mass - mono.segments["waist"].mass
+    left_thigh = mono.segments["thigh"].mass - bi.segments["thigh"].mass
+    assert moved_to_waist == pytest.approx(left_thigh, abs=1e-12)
+    assert load_catalogue()["paper-module"].mass == pytest.approx(moved_to_waist, abs=1e-12)
+    assert mono.segments["shank"].mass == pytest.approx(bi.segments["shank"].mass)
 
 
 def test_a_module_of_unknown_mass_change_is_refused(tmp_path):
