@@ -64,13 +64,13 @@ def run_sweep(trial, path="newton"):
     return sols, stats
 
 
-def run_batched(trial, caps=CAPS):
-    """The sweep of ``caps`` x ``caps`` per configuration, one batched call each; returns
-    the number of solves."""
+def run_batched(trial, caps=CAPS, **options):
+    """The sweep of ``caps`` x ``caps`` per configuration, one batched call each (solver
+    ``options``, e.g. tendon="model"); returns the number of solves."""
     grid = [None] + [{"hip": h, "knee": k} for h in caps for k in caps]
-    out = solve_batch(trial, "none", [None])
+    out = solve_batch(trial, "none", [None], **options)
     for config in ("mono", "bi"):
-        out += solve_batch(trial, config, grid)
+        out += solve_batch(trial, config, grid, **options)
     failed = [o for o in out if isinstance(o, Exception)]
     if failed:
         raise failed[0]
@@ -120,6 +120,13 @@ def main(argv=None) -> int:
     n_batch, t_batch = timed(run_batched, trial)
     print(f"{n_batch}-solve sweep batched:   {t_batch:7.3f} s  ({t_sweep / t_batch:.1f}x the "
           f"one-at-a-time sweep; goal <= 0.3 s)")
+    if trial.has_tendon_curves:
+        _, t_cap_c = timed(solve, trial, "bi", {"hip": 40.0, "knee": 50.0}, tendon="model")
+        print(f"one capped solve (bi Dc), compliant tendons: {t_cap_c:7.3f} s  "
+              f"({t_cap_c / t_cap:.1f}x the rigid solve)")
+        _, t_batch_c = timed(run_batched, trial, tendon="model")
+        print(f"{n_batch}-solve sweep batched, compliant tendons: {t_batch_c:7.3f} s  "
+              f"({t_batch_c / t_batch:.1f}x the rigid batched sweep; goal <= 3x)")
     fine = tuple(float(c) for c in np.linspace(30.0, 70.0, 21))
     n_fine, t_fine = timed(run_batched, trial, fine)
     print(f"21 x 21 grid batched ({n_fine} solves): {t_fine:7.3f} s  "

@@ -233,3 +233,58 @@ def test_study_scores_use_the_solution_fibres(trial):
     expected = metabolics(replace(trial, **sol.fibres), sol.activations)
     assert result.metabolic(basal=False) == pytest.approx(expected.muscles_average_per_kg,
                                                           rel=1e-9)
+
+
+# -- the batched compliant sweep -------------------------------------------------------------
+#: Caps of a batch: the paper's grid corners and middle, a knee cap the ideal device never
+#: reaches, one cap at zero (another set of unknowns) and the ideal.
+BATCH_CAPS = [None, {"hip": 30.0, "knee": 30.0}, {"hip": 50.0, "knee": 40.0},
+              {"hip": 70.0, "knee": 70.0}, {"hip": 40.0, "knee": 1e4}, {"hip": 40.0, "knee": 0.0}]
+
+
+@pytest.mark.parametrize("bundle, config", [
+    (BUNDLE, "bi"), (BUNDLE, "mono"),
+    (REPO / "subjects" / "subject01" / "gait10dof18musc_walk_r1.npz", "bi")])
+def test_compliant_batch_equals_one_at_a_time(bundle, config):
+    """solve_batch with tendon = "model" against one compliant solve per cap vector: two
+    different iterations to the same fixed point, each stopped at an activation change of
+    tendon_tol = 1e-6, so they agree to ten times that in activation; the device torques then
+    agree to |R Fcap| da (about 5 cm x 5 kN x 1e-5 = 2.5e-3 N m). Every batched solution is
+    in tendon-fibre equilibrium (re-solved here) and in moment equilibrium."""
+    from paretoexo.core.solve import solve, solve_batch
+    from paretoexo.io.trial import Trial
+
+    trial = Trial.load(bundle)
+    batch = solve_batch(trial, config, BATCH_CAPS, tendon="model")
+    model = TendonModel.from_trial(trial)
+    c = model.compliant
+    for caps, got in zip(BATCH_CAPS, batch):
+        one = solve(trial, config, caps, tendon="model")
+        assert np.max(np.abs(got.activations - one.activations)) <= 1e-5, caps
+        assert np.max(np.abs(got.device_torques - one.device_torques)) <= 2.5e-3, caps
+        check = model.solve_equilibrium(got.activations[:, c], trial.mt_length[:, c],
+                                        trial.mt_velocity[:, c])
+        loaded = ~(check.clamped | check.slack)
+        error = np.abs(got.muscle_forces[:, c] - check.tendon_force) / model.max_isometric_force
+        assert np.max(error[loaded]) <= 1e-5, caps
+        assert np.max(np.abs(got.residual)) < 1e-6
+        if caps is not None:
+            assert np.all(np.abs(got.device_torques) <= np.array(
+                [caps["hip"], caps["knee"]] * 2) + 1e-9)
+
+
+def test_compliant_batch_copies_the_ideal_where_no_cap_binds():
+    """A frame at which the ideal device's torques lie within the caps keeps the ideal's
+    solution exactly; the other frames are solved (and differ)."""
+    from paretoexo.core.solve import solve_batch
+    from paretoexo.io.trial import Trial
+
+    trial = Trial.load(BUNDLE)
+    ideal, capped = solve_batch(trial, "bi", [None, {"hip": 40.0, "knee": 50.0}],
+                                tendon="model")
+    free = np.all(np.abs(ideal.device_torques) <= np.array([40.0, 50.0, 40.0, 50.0]), axis=1)
+    info = capped.solver["tendon"]
+    assert info["batched"] and info["copied_frames"] == int(free.sum()) > 0
+    assert info["solved_frames"] == int((~free).sum()) > 0
+    assert np.array_equal(capped.activations[free], ideal.activations[free])
+    assert np.max(np.abs(capped.activations[~free] - ideal.activations[~free])) > 1e-3

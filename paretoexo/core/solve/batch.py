@@ -12,6 +12,8 @@ Newton tolerance. Every result passes the same optimality check (:mod:`.kkt`) as
 convergence, or whose options the Newton path does not cover, is solved on its own by
 :func:`~paretoexo.core.solve.solve` (with its Clarabel fallback). A cap vector that fails
 (infeasible, not optimal) is reported in its place as the :class:`SolverError`, not raised.
+With compliant tendons (``tendon = "model"``) the batch is
+:func:`paretoexo.core.solve.compliant_batch.solve_compliant_batch`.
 """
 from __future__ import annotations
 
@@ -131,6 +133,11 @@ def solve_batch(trial, config: str = "none", caps_list=(None,), **options
     from paretoexo.core.solve import solve
 
     opts = dict(SOLVER_DEFAULTS, **validate_solver_options(options, source="solve_batch()"))
+    if (opts["tendon"] == "model" and opts["path"] == "newton"
+            and not opts["activation_dynamics"]):    # compliant tendons: .compliant_batch
+        from paretoexo.core.solve.compliant_batch import solve_compliant_batch
+
+        return solve_compliant_batch(trial, config, list(caps_list), opts, solve)
     devices = [build_device(trial, config, caps) for caps in caps_list]
     out: list = [None] * len(devices)
     groups: dict[tuple, list[int]] = {}

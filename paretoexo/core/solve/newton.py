@@ -51,13 +51,17 @@ class Dual:
     residual G(lambda) = A a* + M u* + r* - b. Valid for a diagonal H, or any H when no
     actuator is capped."""
 
-    def __init__(self, prob: Problem, caps=None):
+    def __init__(self, prob: Problem, caps=None, frame_caps=None):
         self.A, self.M = prob.A, prob.M
         self.AT = np.ascontiguousarray(prob.A.transpose(0, 2, 1))     # (n, m, k)
         self.b = prob.b[:, None, :]                                     # (n, 1, k)
         self.w2, self.we2, self.H = prob.w_r ** 2, prob.w_exo ** 2, prob.H
         caps = prob.caps[None, :] if caps is None else np.asarray(caps, float)
         self.caps = caps[None, :, :]                                    # (1, P, d)
+        #: one cap vector per frame problem (P = 1): no products shared between cap vectors
+        self._per_frame = frame_caps is not None
+        if self._per_frame:
+            self.caps = np.asarray(frame_caps, float)[:, None, :]      # (n, 1, d)
         self.MH = prob.M @ np.linalg.inv(prob.H) if len(prob.H) else prob.M
         k = prob.M.shape[0]
         #: Qd[e, (k, j)] = M_ke (H^-1 M')_ej: the device part of the Jacobian is Du Qd
@@ -71,9 +75,10 @@ class Dual:
         sub = object.__new__(Dual)
         sub.__dict__.update(self.__dict__)
         sub.A, sub.AT, sub.b = self.A[frames], self.AT[frames], self.b[frames]
-        sub.caps = self.caps[:, pairs]
-        sub._Q = self.outer_products()
-        sub._frames = frames
+        sub.caps = (self.caps[frames] if len(self.caps) > 1 else self.caps)[:, pairs]
+        if not self._per_frame:
+            sub._Q = self.outer_products()
+            sub._frames = frames
         return sub
 
     @property
@@ -112,6 +117,12 @@ class Dual:
         n, P, k = lam.shape
         Da = ((z > 0.0) & (z < 1.0)).astype(float)
         Du = (np.abs(v) < self.caps).astype(float)
+        if self._per_frame:              # one problem per frame: A_t D A_t' directly
+            J = np.matmul(self.A * Da, self.AT).reshape(n, 1, k * k)
+            J += self.we2 * (Du @ self.Qd)
+            J = J.reshape(n, P, k, k)
+            J[..., np.arange(k), np.arange(k)] += self.w2
+            return J
         Q = self.outer_products()
         if self._frames is None:
             J = np.matmul(Da, Q)
@@ -134,15 +145,17 @@ class Dual:
         return np.repeat(lam[:, None, :], self.pairs, axis=1)
 
 
-def dual_newton(prob: Problem, lam, iterations: int = 200, tol: float = 1e-10, caps=None):
+def dual_newton(prob: Problem, lam, iterations: int = 200, tol: float = 1e-10, caps=None,
+                frame_caps=None):
     """Semismooth Newton on G(lambda) = 0, batched over frames (and the cap vectors
-    ``caps``, P x d, with lambda n x P x k; without ``caps`` lambda is n x k), each step
+    ``caps``, P x d, with lambda n x P x k; without ``caps`` lambda is n x k; or one cap
+    vector per frame, ``frame_caps`` n x d, with lambda n x k), each step
     J^-1 G an ascent direction of the concave dual g (J is positive definite), with Armijo
     backtracking on g per frame problem. A frame problem whose line search finds no ascent
     stops there. Returns lambda, the converged flags (max |G| <= tol * max(1, max |b|)) per
     frame problem and the number of iterations."""
     single = caps is None
-    dual = Dual(prob, caps)
+    dual = Dual(prob, caps, frame_caps)
     lam = lam[:, None, :] if single else lam
     scale = tol * max(1.0, float(np.max(np.abs(prob.b), initial=0.0)))
     G = dual.residual(lam)

@@ -1,0 +1,249 @@
+"""Every cap vector of one trial with compliant tendons in one vectorised fixed point.
+
+The sequential scheme of :mod:`paretoexo.core.solve.compliant` couples no frames (the fibre
+velocity is v_MT cos(alpha), the equilibrium is per frame), so its fixed point is a set of
+independent frame problems, and two facts make a sweep cheap:
+
+1. A frame at which the ideal device's torques lie within a cap vector's caps has the ideal's
+   solution there: its fibre state and activations are a fixed point of the capped frame
+   problem too (the ideal QP's optimum at that fibre state lies inside the smaller feasible
+   set, so it is that set's optimum). Those frames are copied, not solved.
+2. The other (frame, cap vector) rows are iterated together: one tendon equilibrium over all
+   rows (:meth:`paretoexo.core.tendon.TendonModel.solve_equilibrium`), one dual Newton solve
+   over all rows with each row's own caps (:func:`~paretoexo.core.solve.newton.dual_newton`,
+   ``frame_caps``), started from the ideal's fibre lengths, activations and multipliers at
+   that frame. Each row keeps its own relaxation (halved, down to 1/8, when its change
+   grows) and leaves the iteration when its activation change is at most ``tendon_tol``.
+
+Every cap vector then gets the QP at its final fibre state with the same optimality check
+(:mod:`.kkt`) and the same equilibrium check as one compliant solve; a cap vector with a row
+that does not converge, or with a cap at zero (another set of unknowns), is solved on its own
+(:func:`paretoexo.core.solve.compliant.solve_compliant`, which names the frame if it fails).
+"""
+from __future__ import annotations
+
+import time as _time
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from paretoexo.core.device import build_device
+from paretoexo.core.solve.compliant import FIBRE_ARRAYS, MIN_RELAXATION, solve_compliant
+from paretoexo.core.solve.kkt import check_optimality_batch, raise_if_not_optimal
+from paretoexo.core.solve.newton import dual_newton, primal_from_dual
+from paretoexo.core.solve.problem import build_problem
+from paretoexo.core.solve.solution import assemble_batch
+from paretoexo.core.tendon import TendonModel
+from paretoexo.errors import SolverError
+
+
+@dataclass
+class Rows:
+    """The (frame, cap vector) rows that a cap binds on, and their iterates."""
+
+    frame: np.ndarray        # (R,) frame index
+    pair: np.ndarray         # (R,) index into the batch's cap vectors
+    caps: np.ndarray         # (R, d) the row's caps on the free actuators
+    a: np.ndarray            # (R, c) compliant muscles' activations, the iterate
+    w: np.ndarray            # (R, c) fibre length along the tendon, m
+    lam: np.ndarray          # (R, k) multipliers
+    a_qp: np.ndarray         # (R, m) the QP's activations at the row's last fibre state
+    fibres: dict             # FIBRE_ARRAYS name -> (R, m) the row's last fibre state
+    relax: np.ndarray        # (R,)
+    previous: np.ndarray     # (R,) last activation change
+    change: np.ndarray       # (R,) activation change at the last iteration
+    open: np.ndarray         # (R,) bool: still iterating
+    failed: np.ndarray       # (R,) bool: its dual Newton solve did not converge
+    residual: np.ndarray     # (R,) equilibrium residual at a_qp (F0), after the iteration
+
+
+def solve_compliant_batch(trial, config, caps_list, opts, rigid_solve) -> list:
+    """Solutions (or SolverErrors) of ``trial`` with compliant tendons for every caps of
+    ``caps_list`` (module docstring); ``opts`` the full solver options (Newton path, no
+    activation dynamics), ``rigid_solve`` :func:`paretoexo.core.solve.solve`."""
+    start = _time.perf_counter()
+    devices = [build_device(trial, config, caps) for caps in caps_list]
+    out: list = [None] * len(devices)
+    model = TendonModel.from_trial(trial)
+    c = model.compliant
+    try:
+        ideal = solve_ideal(trial, config, opts, rigid_solve, model)
+    except SolverError as exc:
+        return [exc] * len(devices)
+    ideal_device = build_device(trial, config, None)
+    prob = build_problem(replace(trial, **ideal.fibres), ideal_device, opts)
+    lam0 = ideal.reserves[:, prob.coupled] / prob.w_r ** 2
+    batched = []
+    for i, device in enumerate(devices):
+        if not np.isfinite(device.caps).any():
+            out[i] = ideal
+        elif np.all(device.caps > 0) and len(c):
+            batched.append(i)
+    if batched:
+        rows = binding_rows(ideal, devices, batched, prob, lam0, c)
+        iterate_rows(rows, trial, model, prob, opts)
+        share = (_time.perf_counter() - start) / max(len(batched), 1)
+        for p in batched:
+            if not (rows.open | rows.failed)[rows.pair == p].any():
+                out[p] = _assemble(trial, ideal.fibres, devices[p], rows, rows.pair == p,
+                                   lam0, c, opts, share)
+    for i, result in enumerate(out):
+        if result is None:
+            try:
+                out[i] = solve_compliant(trial, config, caps_list[i], opts, rigid_solve)
+            except SolverError as exc:
+                out[i] = exc
+    return out
+
+
+def solve_ideal(trial, config, opts, rigid_solve, model: TendonModel):
+    """The uncapped device (or none) with compliant tendons: every frame a row of
+    :func:`iterate_rows`, started from the rigid-tendon solution and the bundle's fibre
+    states; where a frame does not converge, the one-at-a-time scheme (which raises the
+    SolverError that names it)."""
+    device = build_device(trial, config, None)
+    if not len(model.compliant):
+        return solve_compliant(trial, config, None, opts, rigid_solve)
+    rigid = rigid_solve(trial, config, None, **dict(opts, tendon="rigid"))
+    prob = build_problem(trial, device, opts)
+    n, c = trial.n_frames, model.compliant
+    base = {k: np.asarray(getattr(trial, k), float) for k in FIBRE_ARRAYS}
+    rows = Rows(frame=np.arange(n), pair=np.zeros(n, int),
+                caps=np.broadcast_to(device.caps[prob.free].astype(float),
+                                     (n, len(prob.free))),
+                a=rigid.activations[:, c].copy(),
+                w=(base["fiber_length"] * np.cos(base["pennation"]))[:, c],
+                lam=rigid.reserves[:, prob.coupled] / prob.w_r ** 2,
+                a_qp=rigid.activations.copy(), fibres={k: v.copy() for k, v in base.items()},
+                relax=np.ones(n), previous=np.full(n, np.inf), change=np.full(n, np.inf),
+                open=np.ones(n, bool), failed=np.zeros(n, bool), residual=np.full(n, np.inf))
+    iterate_rows(rows, trial, model, prob, opts)
+    sol = None
+    if not (rows.open | rows.failed).any():
+        sol = _assemble(trial, base, device, rows, np.ones(n, bool), rows.lam, c, opts,
+                        rigid.solver.get("wall_time", 0.0))
+    if sol is None or isinstance(sol, SolverError):
+        return solve_compliant(trial, config, None, opts, rigid_solve)
+    return sol
+
+
+def binding_rows(ideal, devices, batched, prob, lam0, c) -> Rows:
+    """The rows of the cap vectors ``batched`` at the frames where the ideal device's torque
+    exceeds one of their caps, started from the ideal's state at that frame."""
+    u0 = np.abs(ideal.device_torques[:, prob.free])
+    frames, pairs = [], []
+    for p in batched:
+        t = np.flatnonzero(np.any(u0 > devices[p].caps[prob.free][None], axis=1))
+        frames.append(t)
+        pairs.append(np.full(len(t), p))
+    frame, pair = np.concatenate(frames), np.concatenate(pairs)
+    n_rows = len(frame)
+    fib = ideal.fibres
+    return Rows(frame=frame, pair=pair,
+                caps=np.array([devices[p].caps[prob.free] for p in pair], float).reshape(
+                    n_rows, len(prob.free)),
+                a=ideal.activations[frame][:, c].copy(),
+                w=(fib["fiber_length"] * np.cos(fib["pennation"]))[frame][:, c],
+                lam=lam0[frame].copy(), a_qp=ideal.activations[frame].copy(),
+                fibres={k: np.asarray(fib[k])[frame].copy() for k in FIBRE_ARRAYS},
+                relax=np.ones(n_rows), previous=np.full(n_rows, np.inf),
+                change=np.full(n_rows, np.inf), open=np.ones(n_rows, bool),
+                failed=np.zeros(n_rows, bool), residual=np.full(n_rows, np.inf))
+
+
+def row_problem(trial, prob, frames, capacity, passive, opts):
+    """The QP of Eq. 4 at ``frames`` (one row each) with the rows' fibre states:
+    A = R Fcap, b = tau_ID - R Fpass on the coupled coordinates (as
+    :func:`~paretoexo.core.solve.problem.build_problem` forms them)."""
+    R = trial.moment_arms[frames][:, prob.coupled, :]
+    b = trial.moments[frames][:, prob.coupled]
+    if opts["passive"]:
+        b = b - np.einsum("nkm,nm->nk", R, passive)
+    return replace(prob, A=R * capacity[:, None, :], b=b, dt=np.zeros(0))
+
+
+def iterate_rows(rows: Rows, trial, model: TendonModel, prob, opts) -> None:
+    """The damped fixed point of :mod:`.compliant` on every open row at once, until every
+    row's activation change is at most ``tendon_tol`` or ``tendon_iterations`` pass."""
+    tol, most = float(opts["tendon_tol"]), int(opts["tendon_iterations"])
+    c = model.compliant
+    l_mt, v_mt = trial.mt_length[:, c], trial.mt_velocity[:, c]
+    for _ in range(most):
+        idx = np.flatnonzero(rows.open)
+        if not len(idx):
+            break
+        t = rows.frame[idx]
+        state = model.solve_equilibrium(rows.a[idx], l_mt[t], v_mt[t], start=rows.w[idx])
+        rows.w[idx] = state.fiber_length * state.cos_alpha
+        for k in FIBRE_ARRAYS:
+            values = rows.fibres[k][idx]
+            values[:, c] = getattr(state, k)
+            rows.fibres[k][idx] = values
+        sub = row_problem(trial, prob, t, rows.fibres["force_capacity"][idx],
+                          rows.fibres["passive_force"][idx], opts)
+        lam, converged, _ = dual_newton(sub, rows.lam[idx], frame_caps=rows.caps[idx])
+        a_qp = np.minimum(np.maximum(np.matmul(lam[:, None, :], sub.A)[:, 0], 0.0), 1.0)
+        rows.lam[idx], rows.a_qp[idx] = lam, a_qp
+        rows.failed[idx] |= ~converged
+        change = np.max(np.abs(a_qp[:, c] - rows.a[idx]), axis=1)
+        rows.change[idx] = change
+        done = (change <= tol) | ~converged
+        grow = change > rows.previous[idx]
+        rows.relax[idx] = np.where(grow, np.maximum(0.5 * rows.relax[idx], MIN_RELAXATION),
+                                   rows.relax[idx])
+        rows.previous[idx] = change
+        step = rows.relax[idx][:, None] * (a_qp[:, c] - rows.a[idx])
+        rows.a[idx] = np.where(done[:, None], rows.a[idx], rows.a[idx] + step)
+        rows.open[idx[done]] = False
+    rows.residual[:] = equilibrium_residual(rows, trial, model)
+
+
+def equilibrium_residual(rows: Rows, trial, model: TendonModel) -> np.ndarray:
+    """(R,) the largest |a Fcap + Fpass - F0 f_T(a)| / F0 over each row's compliant muscles
+    at the QP's activations a (the check of one compliant solve; 0 where the fibre is at its
+    minimum length or the tendon slack)."""
+    c = model.compliant
+    a = rows.a_qp[:, c]
+    check = model.solve_equilibrium(a, trial.mt_length[rows.frame][:, c],
+                                    trial.mt_velocity[rows.frame][:, c], start=rows.w)
+    force = a * rows.fibres["force_capacity"][:, c] + rows.fibres["passive_force"][:, c]
+    residual = np.abs(force - check.tendon_force) / model.max_isometric_force
+    return np.max(np.where(check.clamped | check.slack, 0.0, residual), axis=1, initial=0.0)
+
+
+def _assemble(trial, base, device, rows: Rows, mine, lam0, c, opts, share):
+    """The Solution of one cap vector: the fibre states ``base`` and multipliers ``lam0``
+    (the ideal's) where no cap binds, its rows' elsewhere; the optimality check of one
+    solve, and the equilibrium check at the returned activations (None where that fails:
+    then solved on its own; the SolverError of the optimality check)."""
+    frames = rows.frame[mine]
+    fibres = {k: np.asarray(base[k], float).copy() for k in FIBRE_ARRAYS}
+    for k in FIBRE_ARRAYS:
+        fibres[k][frames] = rows.fibres[k][mine]
+    current = replace(trial, **fibres)
+    prob = build_problem(current, device, opts)
+    lam = np.array(lam0, float)
+    lam[frames] = rows.lam[mine]
+    caps = device.caps[prob.free][None].astype(float)
+    a, u, r = primal_from_dual(prob, lam[:, None, :], caps)
+    kkt = check_optimality_batch(prob, caps, a, u, r, lam[:, None, :])[0]
+    residual = rows.residual[mine]
+    tol = float(opts["tendon_tol"])
+    info = {"path": "newton", "status": "Solved", "iterations": None, "solve_time": share,
+            "setup_time": 0.0, "wall_time": share, "kkt": kkt, "device_torque": "solved",
+            "tendon": {"compliant_muscles": int(len(c)), "batched": True,
+                       "solved_frames": int(len(frames)),
+                       "copied_frames": int(trial.n_frames - len(frames)),
+                       "converged": bool(residual.max(initial=0.0) <= tol),
+                       "activation_change": float(rows.change[mine].max(initial=0.0)),
+                       "equilibrium_residual": float(residual.max(initial=0.0)),
+                       "velocity": "v_MT cos(alpha) at the equilibrium fibre length"}}
+    if residual.max(initial=0.0) > tol:
+        return None                       # solved on its own, which names the frame
+    sol = assemble_batch(current, [device], prob, opts, a, u, r, [info])[0]
+    try:
+        raise_if_not_optimal(sol, trial)
+    except SolverError as exc:
+        return exc
+    sol.fibres = fibres
+    return sol
