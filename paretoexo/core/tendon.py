@@ -48,6 +48,10 @@ TENDON_ARRAYS = ("tendon_compliant", "fiber_damping", "minimum_fiber_length", "c
                  "curve_domain", "curve_values", "curve_slopes")
 
 
+#: The curves of the force balance, in the order :meth:`TendonModel.four_curves` returns.
+_BALANCE_CURVES = ("fl_active", "fl_passive", "fv", "tendon")
+
+
 @dataclass
 class CurveTable:
     """Tabulated curves: row k has ``values`` and ``slopes`` at N equally spaced nodes over
@@ -150,6 +154,18 @@ class TendonModel:
     def curve(self, kind: str, x):
         return self.curves.evaluate(self.rows[:, CURVE_KINDS.index(kind)], x)
 
+    def four_curves(self, fibre_length, velocity, tendon_length):
+        """(value, slope) of f_L, f_PE (at the normalised fibre length), f_V (at the
+        normalised velocity) and f_T (at the normalised tendon length), in one table
+        lookup (:meth:`CurveTable.evaluate` on the four stacked)."""
+        x = (fibre_length, fibre_length, velocity, tendon_length)
+        shape = np.broadcast_shapes(*(np.shape(v) for v in x), self.rows.shape[:1])
+        stacked = np.stack([np.broadcast_to(v, shape) for v in x])
+        rows = np.stack([np.broadcast_to(self.rows[:, CURVE_KINDS.index(k)], shape)
+                         for k in _BALANCE_CURVES])
+        value, slope = self.curves.evaluate(rows, stacked)
+        return [(value[i], slope[i]) for i in range(4)]
+
     def normalised_velocity(self, fiber_velocity):
         """v~ = v_M / (l_opt v_max)."""
         return fiber_velocity / (self.optimal_fiber_length * self.max_contraction_velocity)
@@ -167,10 +183,8 @@ class TendonModel:
             dv_dw = v_norm / cos_a * h * h / lm ** 3
         else:
             v_norm, dv_dw = self.normalised_velocity(fiber_velocity), 0.0
-        fl, dfl = self.curve("fl_active", lm / l0)
-        fpe, dfpe = self.curve("fl_passive", lm / l0)
-        fv, dfv = self.curve("fv", v_norm)
-        ft, dft = self.curve("tendon", (l_mt - w) / self.tendon_slack_length)
+        (fl, dfl), (fpe, dfpe), (fv, dfv), (ft, dft) = self.four_curves(
+            lm / l0, v_norm, (l_mt - w) / self.tendon_slack_length)
         fibre = a * fl * fv + fpe + self.fiber_damping * v_norm
         dfibre_dw = (a * dfl * fv + dfpe) / l0 * cos_a + (a * fl * dfv + self.fiber_damping) * dv_dw
         dg = dfibre_dw * cos_a + fibre * h * h / lm ** 3 + dft / self.tendon_slack_length
@@ -243,10 +257,8 @@ class TendonModel:
         velocity = (self.fibre_velocity(w, v_mt) if fiber_velocity is None
                     else np.broadcast_to(fiber_velocity, w.shape).astype(float))
         v_norm = self.normalised_velocity(velocity)
-        fl, _ = self.curve("fl_active", lm / l0)
-        fpe, _ = self.curve("fl_passive", lm / l0)
-        fv, _ = self.curve("fv", v_norm)
-        ft, _ = self.curve("tendon", (l_mt - w) / self.tendon_slack_length)
+        (fl, _), (fpe, _), (fv, _), (ft, _) = self.four_curves(
+            lm / l0, v_norm, (l_mt - w) / self.tendon_slack_length)
         capacity = f0 * fl * fv * cos_a
         passive = f0 * (fpe + self.fiber_damping * v_norm) * cos_a
         residual = np.abs(a * capacity + passive - f0 * ft) / f0

@@ -11,9 +11,18 @@ independent frame problems, and two facts make a sweep cheap:
 2. The other (frame, cap vector) rows are iterated together: one tendon equilibrium over all
    rows (:meth:`paretoexo.core.tendon.TendonModel.solve_equilibrium`), one dual Newton solve
    over all rows with each row's own caps (:func:`~paretoexo.core.solve.newton.dual_newton`,
-   ``frame_caps``), started from the ideal's fibre lengths, activations and multipliers at
-   that frame. Each row keeps its own relaxation (halved, down to 1/8, when its change
-   grows) and leaves the iteration when its activation change is at most ``tendon_tol``.
+   ``frame_caps``). The cap vectors go in waves from the loosest to the tightest
+   (:func:`paretoexo.core.solve.batch.looseness_levels`); a row starts from the nearest
+   solved cap vector's row at the same frame (or the ideal's state there), and a row whose
+   frame a looser solved cap vector already solves within these caps takes that solution
+   (fact 1 again, with the looser vector in the ideal's place). Each row keeps its own
+   relaxation (halved, down to 1/8, when its change grows), is accelerated by Anderson's
+   method of depth one while its change falls (:func:`anderson_step`), and leaves the
+   iteration when its activation change is at most ``tendon_tol``.
+
+Cost on subject 11 (80 muscles, 46 compliant; 26 cap vectors a configuration): about 5-8
+times the rigid-tendon batch in processor time (``benchmarks/solve.py``), against about 35
+times for one compliant solve per cap vector.
 
 Every cap vector then gets the QP at its final fibre state with the same optimality check
 (:mod:`.kkt`) and the same equilibrium check as one compliant solve; a cap vector with a row
@@ -55,6 +64,7 @@ class Rows:
     open: np.ndarray         # (R,) bool: still iterating
     failed: np.ndarray       # (R,) bool: its dual Newton solve did not converge
     residual: np.ndarray     # (R,) equilibrium residual at a_qp (F0), after the iteration
+    source: np.ndarray       # (R,) the row whose converged state this one took, or -1
 
 
 def solve_compliant_batch(trial, config, caps_list, opts, rigid_solve) -> list:
@@ -81,7 +91,7 @@ def solve_compliant_batch(trial, config, caps_list, opts, rigid_solve) -> list:
             batched.append(i)
     if batched:
         rows = binding_rows(ideal, devices, batched, prob, lam0, c)
-        iterate_rows(rows, trial, model, prob, opts)
+        iterate_in_waves(rows, trial, model, prob, opts, devices, batched)
         share = (_time.perf_counter() - start) / max(len(batched), 1)
         for p in batched:
             if not (rows.open | rows.failed)[rows.pair == p].any():
@@ -116,8 +126,10 @@ def solve_ideal(trial, config, opts, rigid_solve, model: TendonModel):
                 lam=rigid.reserves[:, prob.coupled] / prob.w_r ** 2,
                 a_qp=rigid.activations.copy(), fibres={k: v.copy() for k, v in base.items()},
                 relax=np.ones(n), previous=np.full(n, np.inf), change=np.full(n, np.inf),
-                open=np.ones(n, bool), failed=np.zeros(n, bool), residual=np.full(n, np.inf))
+                open=np.ones(n, bool), failed=np.zeros(n, bool), residual=np.full(n, np.inf),
+                source=np.full(n, -1))
     iterate_rows(rows, trial, model, prob, opts)
+    rows.residual[:] = equilibrium_residual(rows, trial, model)
     sol = None
     if not (rows.open | rows.failed).any():
         sol = _assemble(trial, base, device, rows, np.ones(n, bool), rows.lam, c, opts,
@@ -148,7 +160,75 @@ def binding_rows(ideal, devices, batched, prob, lam0, c) -> Rows:
                 fibres={k: np.asarray(fib[k])[frame].copy() for k in FIBRE_ARRAYS},
                 relax=np.ones(n_rows), previous=np.full(n_rows, np.inf),
                 change=np.full(n_rows, np.inf), open=np.ones(n_rows, bool),
-                failed=np.zeros(n_rows, bool), residual=np.full(n_rows, np.inf))
+                failed=np.zeros(n_rows, bool), residual=np.full(n_rows, np.inf),
+                source=np.full(n_rows, -1))
+
+
+def iterate_in_waves(rows: Rows, trial, model, prob, opts, devices, batched) -> None:
+    """:func:`iterate_rows` on the cap vectors ``batched`` in waves from the loosest caps to
+    the tightest (:func:`paretoexo.core.solve.batch.looseness_levels`), each row started
+    from the row of the nearest cap vector already solved at the same frame (where that
+    one's caps do not bind there, its solution is the ideal's, the start every row has)."""
+    from paretoexo.core.solve.batch import cap_distance, looseness_levels
+
+    caps = np.array([devices[p].caps[prob.free] for p in batched], float)
+    levels = looseness_levels(caps)
+    solved = np.zeros(len(batched), bool)
+    pair_rows = {p: np.flatnonzero(rows.pair == p) for p in batched}
+    for level in range(int(levels.max()) + 1):
+        wave = np.flatnonzero(levels == level)
+        done = np.flatnonzero(solved)
+        if len(done):
+            nearest = done[np.argmin(cap_distance(caps[wave], caps[done]), axis=1)]
+            for j, q in zip(wave, nearest):
+                _start_from(rows, pair_rows[batched[j]], pair_rows[batched[q]],
+                            trial.n_frames)
+                for q_loose in done[np.all(caps[done] >= caps[j], axis=1)]:
+                    _reuse_looser(rows, pair_rows[batched[j]], pair_rows[batched[q_loose]],
+                                  trial.n_frames, prob, caps[j])
+        subset = np.isin(rows.pair, [batched[j] for j in wave])
+        iterate_rows(rows, trial, model, prob, opts, subset)
+        solved[wave] = True
+    rows.residual[:] = equilibrium_residual(rows, trial, model)
+
+
+def _start_from(rows: Rows, mine, theirs, n_frames) -> None:
+    """Rows ``mine`` start from the rows ``theirs`` at the same frames, where there are."""
+    index = np.full(n_frames, -1)
+    index[rows.frame[theirs]] = theirs
+    source = index[rows.frame[mine]]
+    have = source >= 0
+    dst, src = mine[have], source[have]
+    for name in ("a", "w", "lam", "a_qp"):
+        getattr(rows, name)[dst] = getattr(rows, name)[src]
+    for k in FIBRE_ARRAYS:
+        rows.fibres[k][dst] = rows.fibres[k][src]
+
+
+def _reuse_looser(rows: Rows, mine, theirs, n_frames, prob, caps) -> None:
+    """Close the rows ``mine`` whose frame has a converged row of ``theirs`` (a cap vector
+    with every cap at least ``caps``) whose device torques lie within ``caps``: the fixed
+    point of the looser frame problem is one of the tighter (the argument of fact 1 of the
+    module docstring), so it is taken as it is."""
+    index = np.full(n_frames, -1)
+    ok = theirs[~rows.open[theirs] & ~rows.failed[theirs]]
+    index[rows.frame[ok]] = ok
+    source = index[rows.frame[mine]]
+    have = (source >= 0) & rows.open[mine]
+    if not have.any():
+        return
+    src = source[have]
+    MH = prob.M @ np.linalg.inv(prob.H) if len(prob.H) else prob.M
+    v = prob.w_exo ** 2 * rows.lam[src] @ MH
+    u = np.minimum(np.maximum(v, -rows.caps[src]), rows.caps[src])
+    fits = np.all(np.abs(u) <= caps[None], axis=1)
+    dst, src = mine[have][fits], src[fits]
+    for name in ("a", "w", "lam", "a_qp", "change", "relax", "previous"):
+        getattr(rows, name)[dst] = getattr(rows, name)[src]
+    for k in FIBRE_ARRAYS:
+        rows.fibres[k][dst] = rows.fibres[k][src]
+    rows.open[dst] = False
+    rows.source[dst] = np.where(rows.source[src] >= 0, rows.source[src], src)   # the root
 
 
 def row_problem(trial, prob, frames, capacity, passive, opts):
@@ -162,14 +242,18 @@ def row_problem(trial, prob, frames, capacity, passive, opts):
     return replace(prob, A=R * capacity[:, None, :], b=b, dt=np.zeros(0))
 
 
-def iterate_rows(rows: Rows, trial, model: TendonModel, prob, opts) -> None:
-    """The damped fixed point of :mod:`.compliant` on every open row at once, until every
-    row's activation change is at most ``tendon_tol`` or ``tendon_iterations`` pass."""
+def iterate_rows(rows: Rows, trial, model: TendonModel, prob, opts, subset=None) -> None:
+    """The damped fixed point of :mod:`.compliant` on every open row (of ``subset``, a
+    mask, where given) at once, until every row's activation change is at most
+    ``tendon_tol`` or ``tendon_iterations`` pass."""
     tol, most = float(opts["tendon_tol"]), int(opts["tendon_iterations"])
     c = model.compliant
     l_mt, v_mt = trial.mt_length[:, c], trial.mt_velocity[:, c]
+    subset = np.ones(len(rows.frame), bool) if subset is None else subset
+    x_last, f_last = np.zeros_like(rows.a), np.zeros_like(rows.a)
+    history = np.zeros(len(rows.frame), bool)
     for _ in range(most):
-        idx = np.flatnonzero(rows.open)
+        idx = np.flatnonzero(rows.open & subset)
         if not len(idx):
             break
         t = rows.frame[idx]
@@ -192,10 +276,25 @@ def iterate_rows(rows: Rows, trial, model: TendonModel, prob, opts) -> None:
         rows.relax[idx] = np.where(grow, np.maximum(0.5 * rows.relax[idx], MIN_RELAXATION),
                                    rows.relax[idx])
         rows.previous[idx] = change
-        step = rows.relax[idx][:, None] * (a_qp[:, c] - rows.a[idx])
-        rows.a[idx] = np.where(done[:, None], rows.a[idx], rows.a[idx] + step)
+        x, f = rows.a[idx], a_qp[:, c] - rows.a[idx]
+        step = rows.relax[idx][:, None] * f
+        accelerate = history[idx] & ~grow
+        step[accelerate] = anderson_step(x[accelerate], f[accelerate], x_last[idx][accelerate],
+                                         f_last[idx][accelerate])
+        x_last[idx], f_last[idx], history[idx] = x, f, ~grow
+        rows.a[idx] = np.where(done[:, None], x, np.clip(x + step, 0.0, 1.0))
         rows.open[idx[done]] = False
-    rows.residual[:] = equilibrium_residual(rows, trial, model)
+
+
+def anderson_step(x, f, x_last, f_last) -> np.ndarray:
+    """The Anderson (depth one) step of the fixed point a = g(a) per row: with residuals
+    f = g(a) - a at the iterates x and x_last, x + f - gamma (dx + df), gamma the least-squares
+    weight df.f / df.df (Walker & Ni 2011, SIAM J Numer Anal 49:1715). Its fixed points are
+    those of the plain iteration; it only changes how fast a row gets there."""
+    df, dx = f - f_last, x - x_last
+    dd = np.sum(df * df, axis=1)
+    gamma = np.where(dd > 0.0, np.sum(df * f, axis=1) / np.where(dd > 0.0, dd, 1.0), 0.0)
+    return f - gamma[:, None] * (dx + df)
 
 
 def equilibrium_residual(rows: Rows, trial, model: TendonModel) -> np.ndarray:
@@ -203,12 +302,20 @@ def equilibrium_residual(rows: Rows, trial, model: TendonModel) -> np.ndarray:
     at the QP's activations a (the check of one compliant solve; 0 where the fibre is at its
     minimum length or the tendon slack)."""
     c = model.compliant
-    a = rows.a_qp[:, c]
-    check = model.solve_equilibrium(a, trial.mt_length[rows.frame][:, c],
-                                    trial.mt_velocity[rows.frame][:, c], start=rows.w)
-    force = a * rows.fibres["force_capacity"][:, c] + rows.fibres["passive_force"][:, c]
+    out = np.zeros(len(rows.frame))
+    own = np.flatnonzero(rows.source < 0)       # a reused row's residual is its source's
+    t = rows.frame[own]
+    a = rows.a_qp[own][:, c]
+    check = model.solve_equilibrium(a, trial.mt_length[t][:, c], trial.mt_velocity[t][:, c],
+                                    start=rows.w[own])
+    force = a * rows.fibres["force_capacity"][own][:, c] \
+        + rows.fibres["passive_force"][own][:, c]
     residual = np.abs(force - check.tendon_force) / model.max_isometric_force
-    return np.max(np.where(check.clamped | check.slack, 0.0, residual), axis=1, initial=0.0)
+    out[own] = np.max(np.where(check.clamped | check.slack, 0.0, residual), axis=1,
+                      initial=0.0)
+    reused = np.flatnonzero(rows.source >= 0)
+    out[reused] = out[rows.source[reused]]      # sources are rows that were iterated
+    return out
 
 
 def _assemble(trial, base, device, rows: Rows, mine, lam0, c, opts, share):
