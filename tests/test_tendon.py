@@ -246,20 +246,26 @@ BATCH_CAPS = [None, {"hip": 30.0, "knee": 30.0}, {"hip": 50.0, "knee": 40.0},
     (BUNDLE, "bi"), (BUNDLE, "mono"),
     (REPO / "subjects" / "subject01" / "gait10dof18musc_walk_r1.npz", "bi")])
 def test_compliant_batch_equals_one_at_a_time(bundle, config):
-    """solve_batch with tendon = "model" against one compliant solve per cap vector: two
-    different iterations to the same fixed point, each stopped at an activation change of
-    tendon_tol = 1e-6, so they agree to ten times that in activation; the device torques then
-    agree to |R Fcap| da (about 5 cm x 5 kN x 1e-5 = 2.5e-3 N m). Every batched solution is
-    in tendon-fibre equilibrium (re-solved here) and in moment equilibrium."""
+    """solve_batch (and solve) with tendon = "model" against the sequential scheme of
+    paretoexo.core.solve.compliant run on each cap vector alone: different iterations to the
+    same fixed point, each stopped at an activation change of tendon_tol = 1e-6, so they
+    agree to ten times that in activation; the device torques then agree to |R Fcap| da
+    (about 5 cm x 5 kN x 1e-5 = 2.5e-3 N m). Every batched solution is in tendon-fibre
+    equilibrium (re-solved here) and in moment equilibrium."""
     from paretoexo.core.solve import solve, solve_batch
+    from paretoexo.core.solve.compliant import solve_compliant
     from paretoexo.io.trial import Trial
+    from paretoexo.options import SOLVER_DEFAULTS
 
     trial = Trial.load(bundle)
     batch = solve_batch(trial, config, BATCH_CAPS, tendon="model")
     model = TendonModel.from_trial(trial)
     c = model.compliant
+    opts = dict(SOLVER_DEFAULTS, tendon="model")
     for caps, got in zip(BATCH_CAPS, batch):
-        one = solve(trial, config, caps, tendon="model")
+        one = solve_compliant(trial, config, caps, opts, solve)
+        alone = solve(trial, config, caps, tendon="model")
+        assert np.max(np.abs(alone.activations - one.activations)) <= 1e-5, caps
         assert np.max(np.abs(got.activations - one.activations)) <= 1e-5, caps
         assert np.max(np.abs(got.device_torques - one.device_torques)) <= 2.5e-3, caps
         check = model.solve_equilibrium(got.activations[:, c], trial.mt_length[:, c],

@@ -65,6 +65,7 @@ class Rows:
     failed: np.ndarray       # (R,) bool: its dual Newton solve did not converge
     residual: np.ndarray     # (R,) equilibrium residual at a_qp (F0), after the iteration
     source: np.ndarray       # (R,) the row whose converged state this one took, or -1
+    iterations: np.ndarray   # (R,) fixed-point iterations the row took (its source's, if any)
 
 
 def solve_compliant_batch(trial, config, caps_list, opts, rigid_solve) -> list:
@@ -77,7 +78,7 @@ def solve_compliant_batch(trial, config, caps_list, opts, rigid_solve) -> list:
     model = TendonModel.from_trial(trial)
     c = model.compliant
     try:
-        ideal = solve_ideal(trial, config, opts, rigid_solve, model)
+        ideal = solve_frames(trial, config, None, opts, rigid_solve, model)
     except SolverError as exc:
         return [exc] * len(devices)
     ideal_device = build_device(trial, config, None)
@@ -106,15 +107,16 @@ def solve_compliant_batch(trial, config, caps_list, opts, rigid_solve) -> list:
     return out
 
 
-def solve_ideal(trial, config, opts, rigid_solve, model: TendonModel):
-    """The uncapped device (or none) with compliant tendons: every frame a row of
-    :func:`iterate_rows`, started from the rigid-tendon solution and the bundle's fibre
-    states; where a frame does not converge, the one-at-a-time scheme (which raises the
-    SolverError that names it)."""
-    device = build_device(trial, config, None)
-    if not len(model.compliant):
-        return solve_compliant(trial, config, None, opts, rigid_solve)
-    rigid = rigid_solve(trial, config, None, **dict(opts, tendon="rigid"))
+def solve_frames(trial, config, caps, opts, rigid_solve, model: TendonModel | None = None):
+    """One cap vector with compliant tendons: every frame a row of :func:`iterate_rows`,
+    started from the rigid-tendon solution and the bundle's fibre states; where a frame does
+    not converge, the sequential scheme of :mod:`.compliant` (which raises the SolverError
+    that names it)."""
+    model = TendonModel.from_trial(trial) if model is None else model
+    device = build_device(trial, config, caps)
+    if not len(model.compliant) or not np.all(device.caps > 0):
+        return solve_compliant(trial, config, caps, opts, rigid_solve)
+    rigid = rigid_solve(trial, config, caps, **dict(opts, tendon="rigid"))
     prob = build_problem(trial, device, opts)
     n, c = trial.n_frames, model.compliant
     base = {k: np.asarray(getattr(trial, k), float) for k in FIBRE_ARRAYS}
@@ -127,7 +129,7 @@ def solve_ideal(trial, config, opts, rigid_solve, model: TendonModel):
                 a_qp=rigid.activations.copy(), fibres={k: v.copy() for k, v in base.items()},
                 relax=np.ones(n), previous=np.full(n, np.inf), change=np.full(n, np.inf),
                 open=np.ones(n, bool), failed=np.zeros(n, bool), residual=np.full(n, np.inf),
-                source=np.full(n, -1))
+                source=np.full(n, -1), iterations=np.zeros(n, int))
     iterate_rows(rows, trial, model, prob, opts)
     rows.residual[:] = equilibrium_residual(rows, trial, model)
     sol = None
@@ -135,7 +137,7 @@ def solve_ideal(trial, config, opts, rigid_solve, model: TendonModel):
         sol = _assemble(trial, base, device, rows, np.ones(n, bool), rows.lam, c, opts,
                         rigid.solver.get("wall_time", 0.0))
     if sol is None or isinstance(sol, SolverError):
-        return solve_compliant(trial, config, None, opts, rigid_solve)
+        return solve_compliant(trial, config, caps, opts, rigid_solve)
     return sol
 
 
@@ -161,7 +163,7 @@ def binding_rows(ideal, devices, batched, prob, lam0, c) -> Rows:
                 relax=np.ones(n_rows), previous=np.full(n_rows, np.inf),
                 change=np.full(n_rows, np.inf), open=np.ones(n_rows, bool),
                 failed=np.zeros(n_rows, bool), residual=np.full(n_rows, np.inf),
-                source=np.full(n_rows, -1))
+                source=np.full(n_rows, -1), iterations=np.zeros(n_rows, int))
 
 
 def iterate_in_waves(rows: Rows, trial, model, prob, opts, devices, batched) -> None:
@@ -223,7 +225,7 @@ def _reuse_looser(rows: Rows, mine, theirs, n_frames, prob, caps) -> None:
     u = np.minimum(np.maximum(v, -rows.caps[src]), rows.caps[src])
     fits = np.all(np.abs(u) <= caps[None], axis=1)
     dst, src = mine[have][fits], src[fits]
-    for name in ("a", "w", "lam", "a_qp", "change", "relax", "previous"):
+    for name in ("a", "w", "lam", "a_qp", "change", "relax", "previous", "iterations"):
         getattr(rows, name)[dst] = getattr(rows, name)[src]
     for k in FIBRE_ARRAYS:
         rows.fibres[k][dst] = rows.fibres[k][src]
@@ -257,6 +259,7 @@ def iterate_rows(rows: Rows, trial, model: TendonModel, prob, opts, subset=None)
         if not len(idx):
             break
         t = rows.frame[idx]
+        rows.iterations[idx] += 1
         state = model.solve_equilibrium(rows.a[idx], l_mt[t], v_mt[t], start=rows.w[idx])
         rows.w[idx] = state.fiber_length * state.cos_alpha
         for k in FIBRE_ARRAYS:
@@ -339,6 +342,7 @@ def _assemble(trial, base, device, rows: Rows, mine, lam0, c, opts, share):
     info = {"path": "newton", "status": "Solved", "iterations": None, "solve_time": share,
             "setup_time": 0.0, "wall_time": share, "kkt": kkt, "device_torque": "solved",
             "tendon": {"compliant_muscles": int(len(c)), "batched": True,
+                       "iterations": int(rows.iterations[mine].max(initial=0)),
                        "solved_frames": int(len(frames)),
                        "copied_frames": int(trial.n_frames - len(frames)),
                        "converged": bool(residual.max(initial=0.0) <= tol),
