@@ -3,7 +3,8 @@ and see whether the tests notice.
 
 Each mutation replaces one exact piece of source text (it must occur exactly once) with a
 plausible mistake in the computation of a Pareto row, a penalty, the summary over trials, a
-profile file, a prescribed device torque, the tendon balance or a joint reaction. For
+profile file, a prescribed device torque, the tendon balance, the batched compliant sweep or a
+joint reaction. For
 each, the tests that guard those outputs run (the fast headline tests, or the mutation's
 own); a mutant is *killed*
 when they fail. The source is always restored, also on Ctrl-C.
@@ -30,6 +31,7 @@ TESTS = ["tests/test_assembly.py", "tests/test_penalties.py", "tests/test_sweep.
 #: tendons, joint loads): each mutation of these names its own, some with OpenSim.
 PRESCRIBED_TESTS = ["tests/test_assist.py", "-k", "prescrib"]
 TENDON_TESTS = ["tests/test_tendon.py", "-k", "equilibrium"]
+BATCH_TENDON_TESTS = ["tests/test_tendon.py", "-k", "compliant_batch"]
 LOADS_TESTS = ["tests/test_loads.py", "-k", "joint_reaction_analysis or exact or balances"]
 
 #: (name, file, original text, mutated text[, the tests that guard it; default TESTS])
@@ -72,6 +74,13 @@ MUTATIONS = [
      "b += device.joint_torques(prescribed)[:, coupled]", PRESCRIBED_TESTS),
     ("tendon balance without the pennation projection", "paretoexo/core/tendon.py",
      "return fibre * cos_a - ft, dg", "return fibre - ft, dg", TENDON_TESTS),
+    ("compliant batch copies the ideal where a cap binds", "paretoexo/core/solve/compliant_batch.py",
+     "np.any(u0 > devices[p].caps[prob.free][None], axis=1)",
+     "np.any(u0 > 2.0 * devices[p].caps[prob.free][None], axis=1)", BATCH_TENDON_TESTS),
+    ("compliant batch reuses a looser solution beyond the caps",
+     "paretoexo/core/solve/compliant_batch.py",
+     "fits = np.all(np.abs(u) <= caps[None], axis=1)", "fits = np.ones(len(u), bool)",
+     BATCH_TENDON_TESTS),
     ("joint reactions without the muscles' own contribution", "paretoexo/loads/mapping.py",
      "return (self.R0 + np.einsum(\"njkm,nm->njk\", self.A, forces)",
      "return (self.R0 + 0.0 * np.einsum(\"njkm,nm->njk\", self.A, forces)", LOADS_TESTS),

@@ -112,6 +112,7 @@ def solve_frames(trial, config, caps, opts, rigid_solve, model: TendonModel | No
     started from the rigid-tendon solution and the bundle's fibre states; where a frame does
     not converge, the sequential scheme of :mod:`.compliant` (which raises the SolverError
     that names it)."""
+    start = _time.perf_counter()
     model = TendonModel.from_trial(trial) if model is None else model
     device = build_device(trial, config, caps)
     if not len(model.compliant) or not np.all(device.caps > 0):
@@ -135,7 +136,7 @@ def solve_frames(trial, config, caps, opts, rigid_solve, model: TendonModel | No
     sol = None
     if not (rows.open | rows.failed).any():
         sol = _assemble(trial, base, device, rows, np.ones(n, bool), rows.lam, c, opts,
-                        rigid.solver.get("wall_time", 0.0))
+                        _time.perf_counter() - start)
     if sol is None or isinstance(sol, SolverError):
         return solve_compliant(trial, config, caps, opts, rigid_solve)
     return sol
