@@ -294,3 +294,29 @@ def test_compliant_batch_copies_the_ideal_where_no_cap_binds():
     assert info["solved_frames"] == int((~free).sum()) > 0
     assert np.array_equal(capped.activations[free], ideal.activations[free])
     assert np.max(np.abs(capped.activations[~free] - ideal.activations[~free])) > 1e-3
+
+
+def test_compliant_batch_reports_failed_cap_vectors_in_their_place():
+    """Without reserves the muscles cannot carry 4x the hip and knee moments: a small cap is
+    infeasible and is its SolverError in the batch, the ideal device carries the rest and
+    equals its sequential solve. On the batched path (reserves on) the certificate is the one of a
+    single solve: an unreachable kkt_tol makes every cap vector a SolverError in its place."""
+    from paretoexo.core.solve import solve, solve_batch
+    from paretoexo.core.solve.compliant import solve_compliant
+    from paretoexo.errors import SolverError
+    from paretoexo.io.trial import Trial
+    from paretoexo.options import SOLVER_DEFAULTS
+
+    base = Trial.load(REPO / "subjects" / "subject01" / "gait10dof18musc_walk_r1.npz")
+    scale = np.array([4.0 if c.startswith(("hip_flexion", "knee_angle")) else 1.0
+                      for c in base.coordinates])
+    trial = replace(base, moments=scale * base.moments)
+    out = solve_batch(trial, "bi", [None, {"hip": 1.0, "knee": 1.0}], tendon="model",
+                      reserves=False)
+    assert isinstance(out[1], SolverError) and "infeasible" in str(out[1])
+    opts = dict(SOLVER_DEFAULTS, tendon="model", reserves=False)
+    one = solve_compliant(trial, "bi", None, opts, solve)
+    assert np.max(np.abs(out[0].activations - one.activations)) <= 1e-5
+    failed = solve_batch(base, "bi", [{"hip": 40.0, "knee": 50.0}, {"hip": 30.0, "knee": 30.0}],
+                         tendon="model", kkt_tol=1e-300)
+    assert all(isinstance(x, SolverError) for x in failed)

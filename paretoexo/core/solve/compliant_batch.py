@@ -27,7 +27,9 @@ times for one compliant solve per cap vector.
 Every cap vector then gets the QP at its final fibre state with the same optimality check
 (:mod:`.kkt`) and the same equilibrium check as one compliant solve; a cap vector with a row
 that does not converge, or with a cap at zero (another set of unknowns), is solved on its own
-(:func:`paretoexo.core.solve.compliant.solve_compliant`, which names the frame if it fails).
+(:func:`paretoexo.core.solve.compliant.solve_compliant`, which names the frame if it fails),
+and so is every cap vector where the dual Newton iteration does not apply (no reserves, a
+non-diagonal device metric with caps: :func:`~paretoexo.core.solve.newton.polishable`).
 """
 from __future__ import annotations
 
@@ -39,7 +41,7 @@ import numpy as np
 from paretoexo.core.device import build_device
 from paretoexo.core.solve.compliant import FIBRE_ARRAYS, MIN_RELAXATION, solve_compliant
 from paretoexo.core.solve.kkt import check_optimality_batch, raise_if_not_optimal
-from paretoexo.core.solve.newton import dual_newton, primal_from_dual
+from paretoexo.core.solve.newton import dual_newton, polishable, primal_from_dual
 from paretoexo.core.solve.problem import build_problem
 from paretoexo.core.solve.solution import assemble_batch
 from paretoexo.core.tendon import TendonModel
@@ -77,10 +79,12 @@ def solve_compliant_batch(trial, config, caps_list, opts, rigid_solve) -> list:
     out: list = [None] * len(devices)
     model = TendonModel.from_trial(trial)
     c = model.compliant
+    if not all(polishable(build_problem(trial, d, opts), opts) for d in devices):
+        return [_alone(trial, config, caps, opts, rigid_solve) for caps in caps_list]
     try:
         ideal = solve_frames(trial, config, None, opts, rigid_solve, model)
-    except SolverError as exc:
-        return [exc] * len(devices)
+    except SolverError:                 # no reference: every cap vector on its own
+        return [_alone(trial, config, caps, opts, rigid_solve) for caps in caps_list]
     ideal_device = build_device(trial, config, None)
     prob = build_problem(replace(trial, **ideal.fibres), ideal_device, opts)
     lam0 = ideal.reserves[:, prob.coupled] / prob.w_r ** 2
@@ -98,13 +102,16 @@ def solve_compliant_batch(trial, config, caps_list, opts, rigid_solve) -> list:
             if not (rows.open | rows.failed)[rows.pair == p].any():
                 out[p] = _assemble(trial, ideal.fibres, devices[p], rows, rows.pair == p,
                                    lam0, c, opts, share)
-    for i, result in enumerate(out):
-        if result is None:
-            try:
-                out[i] = solve_compliant(trial, config, caps_list[i], opts, rigid_solve)
-            except SolverError as exc:
-                out[i] = exc
-    return out
+    return [_alone(trial, config, caps, opts, rigid_solve) if result is None else result
+            for caps, result in zip(caps_list, out)]
+
+
+def _alone(trial, config, caps, opts, rigid_solve):
+    """The sequential scheme on one cap vector, its SolverError in its place."""
+    try:
+        return solve_compliant(trial, config, caps, opts, rigid_solve)
+    except SolverError as exc:
+        return exc
 
 
 def solve_frames(trial, config, caps, opts, rigid_solve, model: TendonModel | None = None):
@@ -115,10 +122,10 @@ def solve_frames(trial, config, caps, opts, rigid_solve, model: TendonModel | No
     start = _time.perf_counter()
     model = TendonModel.from_trial(trial) if model is None else model
     device = build_device(trial, config, caps)
-    if not len(model.compliant) or not np.all(device.caps > 0):
+    prob = build_problem(trial, device, opts)
+    if not (len(model.compliant) and np.all(device.caps > 0) and polishable(prob, opts)):
         return solve_compliant(trial, config, caps, opts, rigid_solve)
     rigid = rigid_solve(trial, config, caps, **dict(opts, tendon="rigid"))
-    prob = build_problem(trial, device, opts)
     n, c = trial.n_frames, model.compliant
     base = {k: np.asarray(getattr(trial, k), float) for k in FIBRE_ARRAYS}
     rows = Rows(frame=np.arange(n), pair=np.zeros(n, int),
