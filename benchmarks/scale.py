@@ -3,6 +3,7 @@ cost per simulation grows with the grid and the number of frames.
 
     .venv/bin/python benchmarks/scale.py [--subjects 7 --conditions 2 --trials 3]
                                          [--profile scale.prof] [--no-curve]
+                                         [--tendon rigid|model]
 
 The cohort: the bundled Rajagopal 2016 walking cycles replicated as 7 subjects x 2 conditions x
 3 trials (42 trials; the paper's protocol), each copy's net joint moments scaled by a small
@@ -100,10 +101,12 @@ class StageClock:
         pass
 
 
-def time_cohort(paths: list[Path], jobs: int, tmp: Path, profile: Path | None = None):
+def time_cohort(paths: list[Path], jobs: int, tmp: Path, profile: Path | None = None,
+                tendon: str = "rigid"):
     """One study run from an empty cache: (simulations, wall s, solving s, stage rows)."""
     study = Study(name=f"scale_{jobs}", source=None, bundles=paths, design_files=DESIGNS,
-                  hip_caps=PAPER_CAPS, knee_caps=PAPER_CAPS, out_dir=tmp / f"out{jobs}")
+                  hip_caps=PAPER_CAPS, knee_caps=PAPER_CAPS, out_dir=tmp / f"out{jobs}",
+                  solve_options={"tendon": tendon})
     clock = StageClock()
     profiler = cProfile.Profile() if profile else None
     start = time.perf_counter()
@@ -165,14 +168,18 @@ def main(argv=None) -> int:
     parser.add_argument("--trials", type=int, default=3)
     parser.add_argument("--profile", type=Path, help="write a cProfile of the 1-job run here")
     parser.add_argument("--no-curve", action="store_true", help="skip the cost-curve tables")
+    parser.add_argument("--tendon", choices=("rigid", "model"), default="rigid",
+                        help="solver option tendon of the cohort runs (default rigid)")
     args = parser.parse_args(argv)
     print(f"imports of the output stages: {import_seconds():.2f} s (before the timed runs)")
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         paths = cohort(tmp / "bundles", args.subjects, args.conditions, args.trials)
         print(f"cohort: {len(paths)} trials from {len(SOURCES)} bundled Rajagopal cycles, "
-              f"{[load_design(d).name for d in DESIGNS]}, the paper's 5 x 5 grid")
-        runs = {jobs: time_cohort(paths, jobs, tmp, args.profile if jobs == 1 else None)
+              f"{[load_design(d).name for d in DESIGNS]}, the paper's 5 x 5 grid, "
+              f"{args.tendon} tendons")
+        runs = {jobs: time_cohort(paths, jobs, tmp, args.profile if jobs == 1 else None,
+                                  args.tendon)
                 for jobs in (1, 2)}
     print(f"\n{'jobs':>4s} {'simulations':>11s} {'wall s':>8s} {'solving s':>9s} {'sims/s':>8s}")
     for jobs, (n, wall, solving, _) in runs.items():
