@@ -36,6 +36,12 @@ same optimality check.
 Batches. :func:`solve_batch` solves every cap vector of one trial and configuration in one
 vectorised Newton iteration (:mod:`.batch`), each result equal to :func:`solve`'s within the
 solver tolerance, a failing cap vector reported in its place.
+
+Compliant tendons (``tendon="model"``): Fcap and Fpass then follow from the tendon-fibre
+equilibrium at the solved activations, solved jointly with the QP by a damped fixed point
+(:mod:`.compliant`); on the Newton path with a solved device every frame is a row of one
+vectorised iteration (:mod:`.compliant_batch`), and a batch iterates only the frames where
+a cap binds.
 """
 from __future__ import annotations
 
