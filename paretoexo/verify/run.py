@@ -325,9 +325,13 @@ def solve_missing(trial_path, trial, points, methods: dict, cache: Path, workdir
         started = _time.perf_counter()
         return solve_to_cache(trial_path, p, o, path, workdir), _time.perf_counter() - started
 
-    if jobs > 1 and len(todo) > 1:
-        out = Parallel(n_jobs=min(jobs, len(todo)), backend="loky")(
-            delayed(timed)(p, o, path) for _, p, o, path in todo)
+    if jobs > 1 and len(todo) > 1:      # workers that end with this process (a kill)
+        from joblib import parallel_config
+
+        from paretoexo.study.workers import worker_options
+
+        with parallel_config(backend="loky", n_jobs=min(jobs, len(todo)), **worker_options()):
+            out = Parallel()(delayed(timed)(p, o, path) for _, p, o, path in todo)
     else:
         out = [timed(p, o, path) for _, p, o, path in todo]
     for (method, p, _, _), (error, seconds) in zip(todo, out):
