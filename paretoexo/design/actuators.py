@@ -13,8 +13,8 @@ Schema (unknown keys are errors)::
     source = "..."                    # required str: the data sheet (or paper) of the numbers
     peak_motor_torque = "2 N m"
     motor_inertia = "5.06e-4 kg m^2"
-    mass = "0.5 kg"                   # optional: absent where the design files' segment
-                                      # masses already include the module (the paper's)
+    mass = "1.5 kg"                   # optional; without it the module can replace only
+                                      # one of the same torque and inertia (dm unknown)
     peak_output_torque = "24.8 N m"   # optional, with gear_ratio: a geared module's data
     gear_ratio = 10                   # sheet form; then peak_motor_torque = output / ratio
                                       # (given as well, the two must agree)
