@@ -258,6 +258,164 @@ def linear_guess(task: Task, model, solver, n_times: int, heights=None):
             cs.get(name).setValue(state, a + (b - a) * shape[i], False)
         model.assemble(state)
         q[i] = [cs.get(name).getValue(state) for name in names]
+    _set_guess_kinematics(guess, paths, names, time, q)
+    return guess
+
+
+def _lowest_sphere(model, state) -> tuple[float, float]:
+    """(x, bottom y) in ground of the model's lowest ContactSphere (state realized to
+    position): its centre's x and the height of its lowest point."""
+    import opensim as osim
+
+    geometry = model.getContactGeometrySet()
+    best = (math.nan, math.inf)
+    for k in range(geometry.getSize()):
+        sphere = osim.ContactSphere.safeDownCast(geometry.get(k))
+        if sphere is None:
+            continue
+        centre = sphere.getFrame().findStationLocationInGround(state, sphere.get_location())
+        bottom = centre.get(1) - sphere.getRadius()
+        if bottom < best[1]:
+            best = (centre.get(0), bottom)
+    if not math.isfinite(best[1]):
+        raise InputError(model.getName(), "ContactGeometrySet", "no ContactSphere to stand on")
+    return best
+
+
+def contact_lift(model, state) -> float:
+    """The vertical (ground +y) force (N) of every ``SmoothSphereHalfSpaceForce`` on its
+    sphere (``Force.getRecordValues``, label ``<name>.Sphere.force.Y``); ``state``
+    realized to dynamics."""
+    forces = model.getForceSet()
+    total = 0.0
+    for k in range(forces.getSize()):
+        force = forces.get(k)
+        if force.getConcreteClassName() == "SmoothSphereHalfSpaceForce":
+            total += force.getRecordValues(state).get(1)
+    return total
+
+
+def weight_bearing_depth(model, state, height: str, weight: float,
+                         deepest: float = 0.05) -> float:
+    """Move the ``height`` coordinate (the pelvis height, the body at rest) until the
+    contacts' vertical force (:func:`contact_lift`) equals ``weight`` (N), by bisection on
+    the lowest sphere's depth in the floor within [0, ``deepest``] m: the static
+    penetration. Returns the depth (m)."""
+    cs = model.getCoordinateSet()
+    coordinate = cs.get(height)
+    model.realizePosition(state)
+    start = coordinate.getValue(state) - _lowest_sphere(model, state)[1]   # depth 0
+
+    def lift(depth):
+        coordinate.setValue(state, start - depth, False)
+        model.realizeDynamics(state)
+        return contact_lift(model, state)
+
+    lo, hi = 0.0, deepest
+    if lift(hi) < weight:
+        raise InputError(model.getName(), "contacts", f"carry {lift(hi):.0f} N at "
+                         f"{deepest} m depth, less than the body weight {weight:.0f} N")
+    for _ in range(50):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if lift(mid) < weight else (lo, mid)
+    lift(0.5 * (lo + hi))
+    return 0.5 * (lo + hi)
+
+
+def _grounded_pose(model, state, pose: dict, floating, anchor_x=None):
+    """Set ``pose`` (SI), at rest, and move the floating base (tilt, forward, height
+    coordinate names) so that the contacts carry the body weight
+    (:func:`weight_bearing_depth`) and, with ``anchor_x``, the lowest contact sphere sits
+    at that x (no sliding). Returns (CoM x, the lowest sphere's x)."""
+    cs = model.getCoordinateSet()
+    _, forward, height = floating
+    for name, value in pose.items():
+        cs.get(name).setValue(state, float(value), False)
+    for k in range(cs.getSize()):
+        cs.get(k).setSpeedValue(state, 0.0)
+    weight = model.getTotalMass(state) * -model.getGravity().get(1)
+    weight_bearing_depth(model, state, height, weight)
+    if anchor_x is not None:
+        x = _lowest_sphere(model, state)[0]
+        cs.get(forward).setValue(state, cs.get(forward).getValue(state) + anchor_x - x, False)
+    model.realizePosition(state)
+    return model.calcMassCenterPosition(state).get(0), _lowest_sphere(model, state)[0]
+
+
+def balanced_tilt(model, pose: dict, floating, bounds) -> float:
+    """The base tilt within ``bounds`` (rad) at which the whole-body centre of mass
+    (``Model.calcMassCenterPosition``) lies above the lowest contact sphere, the body
+    standing still on that sphere (static balance on a point support), by bisection on
+    CoM x - sphere x; the bound nearer to balance where there is no root inside."""
+    tilt = floating[0]
+    state = model.initSystem()
+
+    def gap(value):
+        com, x = _grounded_pose(model, state, dict(pose, **{tilt: value}), floating)
+        return com - x
+
+    lo, hi = bounds
+    g_lo, g_hi = gap(lo), gap(hi)
+    if g_lo * g_hi > 0:
+        return lo if abs(g_lo) < abs(g_hi) else hi
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        g_mid = gap(mid)
+        if g_mid * g_lo > 0:
+            lo, g_lo = mid, g_mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+def grounded_path(task: Task, model, time: np.ndarray, floating):
+    """(names, q) of a guess standing on the floor (:func:`grounded_guess`)."""
+    paths = coordinate_paths(model)
+    names = list(paths)
+    cs = model.getCoordinateSet()
+    state = model.initSystem()
+    defaults = {n: cs.get(n).getValue(state) for n in names}
+    tilt = floating[0]
+    ends = {}
+    for which in ("initial", "final"):
+        pose = {n: pose_at(task, n, which, defaults[n]) for n in names}
+        value = (task.initial if which == "initial" else task.final).get(tilt)
+        if isinstance(value, tuple) or value is None:
+            pose[tilt] = balanced_tilt(model, pose, floating, value or task.bounds.get(
+                tilt, (-math.pi / 2, math.pi / 2)))
+        ends[which] = pose
+    shape, _ = smoothstep(len(time), task.duration)
+    q = np.zeros((len(time), len(names)))
+    state = model.initSystem()
+    anchor = None
+    for i, s in enumerate(shape):
+        pose = {n: ends["initial"][n] + (ends["final"][n] - ends["initial"][n]) * s
+                for n in names if n not in floating[1:]}
+        _, x = _grounded_pose(model, state, pose, floating, anchor)
+        anchor = x if anchor is None else anchor
+        q[i] = [cs.get(n).getValue(state) for n in names]
+    return names, q
+
+
+def grounded_guess(task: Task, model, solver, n_times: int, floating):
+    """A guess standing on the floor: the joints move from the initial to the final pose
+    along :func:`smoothstep`, the base tilt between its end values (a free end value:
+    :func:`balanced_tilt`, the centre of mass above the contact), and at every time the
+    base height makes the contacts carry the body weight at rest (the static penetration,
+    :func:`weight_bearing_depth`) and the forward position keeps the lowest contact sphere
+    at the x where it started (no sliding): a guess whose contact forces balance gravity;
+    speeds by finite differences, zero at the ends; activations 0.1, device controls 0,
+    the rest Moco's bounds guess."""
+    guess = solver.createGuess("bounds")
+    guess.resampleWithNumTimes(int(n_times))
+    time = np.linspace(0.0, task.duration, int(n_times))
+    guess.setTime(_vector(time))
+    names, q = grounded_path(task, model, time, floating)
+    _set_guess_kinematics(guess, coordinate_paths(model), names, time, q)
+    return guess
+
+
+def _set_guess_kinematics(guess, paths, names, time, q) -> None:
     qdot = np.gradient(q, time, axis=0)
     qdot[[0, -1]] = 0.0
     for k, name in enumerate(names):
@@ -269,7 +427,6 @@ def linear_guess(task: Task, model, solver, n_times: int, heights=None):
     for name in guess.getControlNames():
         if name.startswith("/forceset/exo_"):
             guess.setControl(name, _vector(np.zeros(len(time))))
-    return guess
 
 
 def foot_on_floor_height(model, pose: dict, coordinate: str = "pelvis_ty",

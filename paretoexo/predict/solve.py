@@ -29,7 +29,7 @@ import numpy as np
 
 from paretoexo.predict.problem import (active_actuators, build_model, build_study,
                                        coordinate_paths, device_caps, foot_on_floor_height,
-                                       linear_guess, pose_at, warm_guess)
+                                       grounded_guess, linear_guess, pose_at, warm_guess)
 from paretoexo.predict.spec import SolverSettings, Task
 
 
@@ -147,9 +147,14 @@ def read_solution(task: Task, model, muscles, device, solution):
 
 
 def initial_guess(task: Task, model, solver, settings: SolverSettings, previous=None):
-    """A warm start from ``previous`` (a neighbouring solve's MocoTrajectory) or the linear
-    guess; with a free pelvis the guess's pelvis height puts the feet on the floor."""
+    """A warm start from ``previous`` (a neighbouring solve's MocoTrajectory) or the static
+    guess of ``task.guess``: ``"grounded"`` (:func:`.problem.grounded_guess`, feet on the
+    floor, base balanced) or ``"linear"`` (:func:`.problem.linear_guess`; with a free
+    pelvis its height puts the feet on the floor at both ends)."""
     n_times = 2 * int(settings.num_mesh_intervals) + 1
+    if task.guess == "grounded":
+        guess = grounded_guess(task, model, solver, n_times, task.floating)
+        return warm_guess(guess, previous) if previous is not None else guess
     heights = None
     if task.pelvis == "free":
         cs = model.getCoordinateSet()

@@ -18,6 +18,8 @@ from paretoexo.errors import InputError
 JOINT_COORDINATES = {"hip": "hip_flexion", "knee": "knee_angle", "ankle": "ankle_angle"}
 PELVIS_MODES = ("welded", "free")
 MUSCLE_COSTS = ("activation", "excitation")
+GUESSES = ("linear", "grounded")
+SWEEP_ORDERS = ("unassisted-first", "continuation")
 TRANSCRIPTIONS = ("hermite-simpson", "trapezoidal")
 HESSIANS = ("limited-memory", "exact")
 
@@ -68,6 +70,9 @@ class Task:
     active_width: float = 1.0
     passive: bool = True
     mass: float | None = None          # body mass (kg); None: the model's
+    guess: str = "linear"              # the static guess: "linear" or "grounded"
+    floating: tuple[str, ...] = ("pelvis_tilt", "pelvis_tx", "pelvis_ty")  # tilt, fwd, up
+    sweep_order: str = "unassisted-first"  # or "continuation" (.sweep.sweep_caps)
     source: str = "<task>"
 
     def actuators(self) -> list[str]:
@@ -195,6 +200,10 @@ def task_from(source, doc: dict, data_root: Path) -> Task:
     sides = tuple(doc.pop("sides"))
     for s in sides:
         _choice(source, f"task.{name}.sides", s, ("r", "l"))
+    floating = tuple(doc.pop("floating", Task.floating))
+    if len(floating) != 3 or not all(isinstance(f, str) for f in floating):
+        raise InputError(source, f"task.{name}.floating", f"is {floating!r}; expected the "
+                         "base's [tilt, forward, height] coordinate names")
     known = set(Task.__dataclass_fields__) - {"name", "model", "joints", "sides", "source"}
     for key in doc:
         if key not in known:
@@ -210,6 +219,10 @@ def task_from(source, doc: dict, data_root: Path) -> Task:
                 bounds=_angles(source, f"task.{name}.bounds", doc.pop("bounds", {})),
                 muscle_cost=_choice(source, f"task.{name}.muscle_cost",
                                     doc.pop("muscle_cost", "activation"), MUSCLE_COSTS),
+                guess=_choice(source, f"task.{name}.guess", doc.pop("guess", "linear"),
+                              GUESSES), floating=floating,
+                sweep_order=_choice(source, f"task.{name}.sweep_order",
+                                    doc.pop("sweep_order", "unassisted-first"), SWEEP_ORDERS),
                 **{k: _number(source, f"task.{name}.{k}", v, positive=(k in (
                     "torque_reference", "max_isometric_force_scale", "active_width")),
                     minimum=0.0) if k != "passive" else bool(v) for k, v in doc.items()})

@@ -114,13 +114,16 @@ def load_result(path: Path) -> PredictResult:
     return PredictResult(**meta, **arrays)
 
 
-def sweep_caps(task: Task, caps: list[float]) -> list[dict]:
-    """The solve order: unassisted first, then every bound from the largest down (each
-    joint of the device alike), duplicates and 0 (= unassisted) once."""
-    order = [{j: 0.0 for j in task.joints}]
-    for cap in sorted({c for c in caps if c > 0}, reverse=True):
-        order.append({j: cap for j in task.joints})
-    return order
+def sweep_caps(task: Task, caps: list[float], order: str = "unassisted-first") -> list[dict]:
+    """The solve order, each joint of the device alike, duplicates and 0 (= unassisted)
+    once: ``"unassisted-first"``: unassisted, then every bound from the largest down;
+    ``"continuation"``: every bound from the largest down, then unassisted, so that each
+    solve starts from the solution with the next looser bound (a continuation in the
+    torque bound, ending at the device held at 0)."""
+    unassisted = {j: 0.0 for j in task.joints}
+    bounds = [{j: cap for j in task.joints}
+              for cap in sorted({c for c in caps if c > 0}, reverse=True)]
+    return bounds + [unassisted] if order == "continuation" else [unassisted] + bounds
 
 
 def run_sweep(config: PredictConfig, cache: Path, workdir: Path, log=print):
@@ -130,7 +133,7 @@ def run_sweep(config: PredictConfig, cache: Path, workdir: Path, log=print):
     cache, workdir = Path(cache), Path(workdir)
     cache.mkdir(parents=True, exist_ok=True)
     out, previous, previous_key = [], None, "linear"
-    for caps in sweep_caps(config.task, config.caps):
+    for caps in sweep_caps(config.task, config.caps, config.task.sweep_order):
         key = cache_key(config.task, caps, config.settings, previous_key)
         npz, sto = cache / f"{key}.npz", cache / f"{key}.sto"
         label = cap_label(caps)
@@ -162,7 +165,7 @@ def front_rows(task: Task, solves) -> list[dict]:
     solve, ``power_W_per_kg`` = f2 of METHOD.md section 5) and the predictive front marks."""
     from paretoexo.sweep.pareto import non_dominated
 
-    base = solves[0][1]
+    base = next((r for caps, r, _, _ in solves if not r.actuators), solves[0][1])
     rows = []
     for caps, r, key, hit in solves:
         ok = r.success and base.success
