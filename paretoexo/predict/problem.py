@@ -38,6 +38,8 @@ import numpy as np
 from paretoexo.errors import InputError
 from paretoexo.predict.spec import SolverSettings, Task
 
+#: The guess's muscle activation (and, in the grounded guess, excitation).
+GUESS_ACTIVATION = 0.1
 MUSCLE_CLASSES = ("DeGrooteFregly2016Muscle", "Millard2012EquilibriumMuscle", "Thelen2003Muscle")
 
 
@@ -209,6 +211,7 @@ def build_study(task: Task, model, muscles, device, settings: SolverSettings):
     solver.set_optim_sparsity_detection(settings.sparsity_detection)
     solver.set_optim_finite_difference_scheme(settings.finite_difference_scheme)
     solver.set_optim_ipopt_print_level(int(settings.print_level))
+    solver.set_scale_variables_using_bounds(bool(settings.scale_variables_using_bounds))
     return study, solver
 
 
@@ -258,7 +261,7 @@ def linear_guess(task: Task, model, solver, n_times: int, heights=None):
             cs.get(name).setValue(state, a + (b - a) * shape[i], False)
         model.assemble(state)
         q[i] = [cs.get(name).getValue(state) for name in names]
-    _set_guess_kinematics(guess, paths, names, time, q)
+    _set_guess_kinematics(guess, paths, names, time, q, consistent_excitation=False)
     return guess
 
 
@@ -404,8 +407,8 @@ def grounded_guess(task: Task, model, solver, n_times: int, floating):
     base height makes the contacts carry the body weight at rest (the static penetration,
     :func:`weight_bearing_depth`) and the forward position keeps the lowest contact sphere
     at the x where it started (no sliding): a guess whose contact forces balance gravity;
-    speeds by finite differences, zero at the ends; activations 0.1, device controls 0,
-    the rest Moco's bounds guess."""
+    speeds by finite differences, zero at the ends; activations and excitations 0.1
+    (activation dynamics at rest), device controls 0, the rest Moco's bounds guess."""
     guess = solver.createGuess("bounds")
     guess.resampleWithNumTimes(int(n_times))
     time = np.linspace(0.0, task.duration, int(n_times))
@@ -415,18 +418,25 @@ def grounded_guess(task: Task, model, solver, n_times: int, floating):
     return guess
 
 
-def _set_guess_kinematics(guess, paths, names, time, q) -> None:
+def _set_guess_kinematics(guess, paths, names, time, q, consistent_excitation=True) -> None:
+    """Coordinates and their speeds (finite differences, zero at the ends) of ``q``;
+    activations :data:`GUESS_ACTIVATION`, with ``consistent_excitation`` the excitations
+    too (activation dynamics at rest: da/dt = 0 needs e = a, where Moco's bounds guess
+    puts them at 0.5), device controls 0."""
     qdot = np.gradient(q, time, axis=0)
     qdot[[0, -1]] = 0.0
     for k, name in enumerate(names):
         guess.setState(f"{paths[name]}/value", _vector(q[:, k]))
         guess.setState(f"{paths[name]}/speed", _vector(qdot[:, k]))
-    for name in guess.getStateNames():
-        if name.endswith("/activation"):
-            guess.setState(name, _vector(np.full(len(time), 0.1)))
+    activations = {name.removesuffix("/activation") for name in guess.getStateNames()
+                   if name.endswith("/activation")}
+    for name in activations:
+        guess.setState(f"{name}/activation", _vector(np.full(len(time), GUESS_ACTIVATION)))
     for name in guess.getControlNames():
         if name.startswith("/forceset/exo_"):
             guess.setControl(name, _vector(np.zeros(len(time))))
+        elif name in activations and consistent_excitation:
+            guess.setControl(name, _vector(np.full(len(time), GUESS_ACTIVATION)))
 
 
 def foot_on_floor_height(model, pose: dict, coordinate: str = "pelvis_ty",

@@ -39,6 +39,7 @@ class SolverSettings:
     sparsity_detection: str = "random"        # of the NLP's Jacobian; "none": dense
     finite_difference_scheme: str = "forward"  # or "central"
     print_level: int = 0            # IPOPT's print level (0 silent, 5 every iteration)
+    scale_variables_using_bounds: bool = False  # Moco: each NLP variable scaled by its bounds
 
     def record(self) -> dict:
         return dict(self.__dict__)
