@@ -144,3 +144,63 @@ def test_tracking_comparison_is_reported(swept):
         assert math.isfinite(t["metabolic_difference_W_per_kg"])
     # one-leg device: the QP takes Moco's device torques as given
     assert summary["tracking"][1]["prescribed_from_moco"] == ["hip_r", "knee_r", "ankle_r"]
+
+
+@pytest.fixture(scope="module")
+def squat2d(raw_data):
+    from paretoexo.predict.sweep import load_config
+
+    return load_config(CONFIG, "squat2d", data_root=raw_data).task
+
+
+def _sphere_bottoms(osim, model, state):
+    """(x of the centre, height of the lowest point) of every ContactSphere, in ground."""
+    out = []
+    geometry = model.getContactGeometrySet()
+    for k in range(geometry.getSize()):
+        sphere = osim.ContactSphere.safeDownCast(geometry.get(k))
+        if sphere is not None:
+            c = sphere.getFrame().findStationLocationInGround(state, sphere.get_location())
+            out.append((c.get(0), c.get(1) - sphere.getRadius()))
+    return out
+
+
+def test_grounded_guess_stands_on_the_floor(squat2d, tmp_path):
+    """The 2D model's grounded guess (built, not solved): at every time, at rest, OpenSim's
+    foot-ground forces (SmoothSphereHalfSpaceForce, their sphere-side Y record) carry the
+    body weight m g; the lowest sphere stays where it started (no sliding); the joints
+    start and end at the task's poses; at the start, where the pelvis tilt is free, the
+    centre of mass lies above the supporting sphere (static balance on a point)."""
+    import opensim as osim
+
+    from paretoexo.predict.problem import build_model, device_caps, grounded_path
+
+    task = squat2d
+    model, _, _ = build_model(task, device_caps(task, None), tmp_path)
+    time = np.linspace(0.0, task.duration, 5)
+    names, q = grounded_path(task, model, time, task.floating)
+    cs = model.getCoordinateSet()
+    weight = model.getTotalMass(model.initSystem()) * 9.80665
+    lowest_x = []
+    for i in range(len(time)):
+        state = model.initSystem()
+        for k, name in enumerate(names):
+            cs.get(name).setValue(state, q[i, k], False)
+            cs.get(name).setSpeedValue(state, 0.0)
+        model.realizeDynamics(state)
+        forces = model.getForceSet()
+        lift = sum(forces.get(k).getRecordValues(state).get(1) for k in range(forces.getSize())
+                   if forces.get(k).getConcreteClassName() == "SmoothSphereHalfSpaceForce")
+        assert lift == pytest.approx(weight, rel=1e-6)
+        spheres = _sphere_bottoms(osim, model, state)
+        x, bottom = min(spheres, key=lambda s: s[1])
+        assert bottom < 0                       # in the floor, as the contact needs
+        lowest_x.append(x)
+        if i == 0:
+            assert model.calcMassCenterPosition(state).get(0) == pytest.approx(x, abs=1e-6)
+    assert np.ptp(lowest_x) < 1e-9
+    for which, row in (("initial", 0), ("final", -1)):
+        pose = task.initial if which == "initial" else task.final
+        for name, value in pose.items():
+            if not isinstance(value, tuple) and name not in task.floating[1:]:
+                assert q[row, names.index(name)] == pytest.approx(value, abs=1e-9)
