@@ -347,21 +347,25 @@ def _grounded_pose(model, state, pose: dict, floating, anchor_x=None):
 
 def balanced_tilt(model, pose: dict, floating, bounds) -> float:
     """The base tilt within ``bounds`` (rad) at which the whole-body centre of mass
-    (``Model.calcMassCenterPosition``) lies above the lowest contact sphere, the body
-    standing still on that sphere (static balance on a point support), by bisection on
+    (``Model.calcMassCenterPosition``) lies above the lowest contact sphere (static
+    balance on a point support: no gravity moment about the contact), by bisection on
     CoM x - sphere x; the bound nearer to balance where there is no root inside."""
     tilt = floating[0]
     state = model.initSystem()
+    cs = model.getCoordinateSet()
+    for name, value in pose.items():
+        cs.get(name).setValue(state, float(value), False)
 
     def gap(value):
-        com, x = _grounded_pose(model, state, dict(pose, **{tilt: value}), floating)
-        return com - x
+        cs.get(tilt).setValue(state, float(value), False)
+        model.realizePosition(state)
+        return model.calcMassCenterPosition(state).get(0) - _lowest_sphere(model, state)[0]
 
     lo, hi = bounds
     g_lo, g_hi = gap(lo), gap(hi)
     if g_lo * g_hi > 0:
         return lo if abs(g_lo) < abs(g_hi) else hi
-    for _ in range(60):
+    for _ in range(50):
         mid = 0.5 * (lo + hi)
         g_mid = gap(mid)
         if g_mid * g_lo > 0:
@@ -371,6 +375,20 @@ def balanced_tilt(model, pose: dict, floating, bounds) -> float:
     return 0.5 * (lo + hi)
 
 
+def _tilt_path(task: Task, model, joints: list[dict], shape, floating) -> np.ndarray:
+    """The base tilt at each guess time: balanced (:func:`balanced_tilt`) for that time's
+    joint angles, shifted along ``shape`` so that a fixed initial or final tilt of the
+    task is met at its end."""
+    tilt = floating[0]
+    bounds = task.bounds.get(tilt, (-math.pi / 2, math.pi / 2))
+    balanced = np.array([balanced_tilt(model, pose, floating, bounds) for pose in joints])
+    fixed = [(task.initial if w == "initial" else task.final).get(tilt)
+             for w in ("initial", "final")]
+    start, end = (balanced[k] if isinstance(v, tuple) or v is None else v
+                  for k, v in zip((0, -1), fixed))
+    return balanced + (start - balanced[0]) * (1 - shape) + (end - balanced[-1]) * shape
+
+
 def grounded_path(task: Task, model, time: np.ndarray, floating):
     """(names, q) of a guess standing on the floor (:func:`grounded_guess`)."""
     paths = coordinate_paths(model)
@@ -378,23 +396,18 @@ def grounded_path(task: Task, model, time: np.ndarray, floating):
     cs = model.getCoordinateSet()
     state = model.initSystem()
     defaults = {n: cs.get(n).getValue(state) for n in names}
-    tilt = floating[0]
-    ends = {}
-    for which in ("initial", "final"):
-        pose = {n: pose_at(task, n, which, defaults[n]) for n in names}
-        value = (task.initial if which == "initial" else task.final).get(tilt)
-        if isinstance(value, tuple) or value is None:
-            pose[tilt] = balanced_tilt(model, pose, floating, value or task.bounds.get(
-                tilt, (-math.pi / 2, math.pi / 2)))
-        ends[which] = pose
+    ends = {w: {n: pose_at(task, n, w, defaults[n]) for n in names if n not in floating}
+            for w in ("initial", "final")}
     shape, _ = smoothstep(len(time), task.duration)
+    joints = [{n: ends["initial"][n] + (ends["final"][n] - ends["initial"][n]) * s
+               for n in ends["initial"]} for s in shape]
+    tilts = _tilt_path(task, model, joints, shape, floating)
     q = np.zeros((len(time), len(names)))
     state = model.initSystem()
     anchor = None
-    for i, s in enumerate(shape):
-        pose = {n: ends["initial"][n] + (ends["final"][n] - ends["initial"][n]) * s
-                for n in names if n not in floating[1:]}
-        _, x = _grounded_pose(model, state, pose, floating, anchor)
+    for i, pose in enumerate(joints):
+        _, x = _grounded_pose(model, state, dict(pose, **{floating[0]: tilts[i]}), floating,
+                              anchor)
         anchor = x if anchor is None else anchor
         q[i] = [cs.get(n).getValue(state) for n in names]
     return names, q
@@ -402,8 +415,9 @@ def grounded_path(task: Task, model, time: np.ndarray, floating):
 
 def grounded_guess(task: Task, model, solver, n_times: int, floating):
     """A guess standing on the floor: the joints move from the initial to the final pose
-    along :func:`smoothstep`, the base tilt between its end values (a free end value:
-    :func:`balanced_tilt`, the centre of mass above the contact), and at every time the
+    along :func:`smoothstep`, the base tilt keeps the centre of mass above the contact
+    (:func:`balanced_tilt`, shifted to meet a fixed end tilt, :func:`_tilt_path`), and at
+    every time the
     base height makes the contacts carry the body weight at rest (the static penetration,
     :func:`weight_bearing_depth`) and the forward position keeps the lowest contact sphere
     at the x where it started (no sliding): a guess whose contact forces balance gravity;
