@@ -54,7 +54,9 @@ class PredictConfig:
 
 
 def load_config(path, task_name: str | None = None, data_root=None) -> PredictConfig:
-    """Read and check a predict config (every field; errors name the file and field)."""
+    """Read and check a predict config (every field; errors name the file and field).
+    The solver settings are ``[solver]`` with the chosen task's ``[task.NAME.solver]``
+    over them."""
     from paretoexo.config import data_dir
 
     path = Path(path)
@@ -66,15 +68,21 @@ def load_config(path, task_name: str | None = None, data_root=None) -> PredictCo
     if not isinstance(tasks_doc, dict) or not tasks_doc:
         raise InputError(path, "task", "missing: expected [task.NAME] tables")
     root = Path(data_root) if data_root else data_dir()
-    tasks = {n: task_from(path, dict(t, name=n), root) for n, t in tasks_doc.items()}
+    overrides = {n: t.get("solver", {}) if isinstance(t, dict) else {}
+                 for n, t in tasks_doc.items()}
+    tasks = {n: task_from(path, {k: v for k, v in dict(t, name=n).items() if k != "solver"},
+                          root) for n, t in tasks_doc.items()}
     chosen = task_name or head.get("task")
     if chosen not in tasks:
         raise InputError(path, "predict.task", f"is {chosen!r}; expected one of "
                          f"{', '.join(tasks)}")
+    if not isinstance(overrides[chosen], dict):
+        raise InputError(path, f"task.{chosen}.solver", "expected a table of solver settings")
     return PredictConfig(name=str(head.get("name", path.stem)), task=tasks[chosen],
                          tasks=tasks, caps=parse_caps(path, "predict.caps_Nm",
                                                       head.get("caps_Nm")),
-                         settings=solver_settings(path, doc.get("solver")),
+                         settings=solver_settings(path, dict(doc.get("solver") or {},
+                                                             **overrides[chosen])),
                          compare_tracking=bool(head.get("compare_tracking", False)),
                          source=str(path))
 
