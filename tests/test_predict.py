@@ -204,3 +204,28 @@ def test_grounded_guess_stands_on_the_floor(squat2d, tmp_path):
         for name, value in pose.items():
             if not isinstance(value, tuple) and name not in task.floating[1:]:
                 assert q[row, names.index(name)] == pytest.approx(value, abs=1e-9)
+
+
+def test_task_solver_settings_and_sweep_orders(config, squat2d, tmp_path, raw_data):
+    """``[task.NAME.solver]`` overrides ``[solver]`` for that task only (the file's own
+    numbers); the continuation order solves every bound from the largest down and the
+    unassisted problem last."""
+    import tomllib
+
+    from paretoexo.predict.sweep import load_config, sweep_caps
+
+    doc = tomllib.loads(open(CONFIG).read())
+    assert config.settings.num_mesh_intervals == doc["solver"]["num_mesh_intervals"]
+    two_d = load_config(CONFIG, "squat2d", data_root=raw_data)
+    assert two_d.settings.num_mesh_intervals == \
+        doc["task"]["squat2d"]["solver"]["num_mesh_intervals"]
+    assert two_d.settings.max_iterations == doc["solver"]["max_iterations"]
+    labels = [next(iter(c.values())) for c in
+              sweep_caps(squat2d, [0, 30, math.inf, 60], "continuation")]
+    assert labels == [math.inf, 60, 30, 0.0]
+    assert [next(iter(c.values())) for c in sweep_caps(squat2d, [30, 0, math.inf])] == \
+        [0.0, math.inf, 30]
+    bad = tmp_path / "bad.toml"
+    bad.write_text(open(CONFIG).read().replace('guess = "grounded"', 'guess = "straight"'))
+    with pytest.raises(InputError, match="task.squat2d.guess"):
+        load_config(bad, "squat2d", data_root=raw_data)
