@@ -3,7 +3,9 @@
 maximise the reduction of muscle effort (or of the metabolic rate) subject to device power
 <= epsilon, realised as in the tracking sweep (:mod:`paretoexo.sweep.points`) by bounding
 the actuators' torques: the unassisted solve, then the bounds of ``caps_Nm`` from the
-largest down, each solve warm-started from the previous one (its neighbour on the grid).
+largest down (or, with the task's ``sweep_order = "continuation"``, the bounds from the
+largest down and the unassisted solve last), each solve warm-started from the previous one
+(its neighbour on the grid).
 Each solve is scored (:mod:`.solve`) and the non-dominated ones are marked with
 :func:`paretoexo.sweep.pareto.non_dominated` (f1 = reduction in %, maximised; f2 = mean
 positive device power in W/kg, minimised); a solve that did not converge has NaN f1 and
