@@ -417,10 +417,10 @@ def grounded_guess(task: Task, model, solver, n_times: int, floating):
     """A guess standing on the floor: the joints move from the initial to the final pose
     along :func:`smoothstep`, the base tilt keeps the centre of mass above the contact
     (:func:`balanced_tilt`, shifted to meet a fixed end tilt, :func:`_tilt_path`), and at
-    every time the
-    base height makes the contacts carry the body weight at rest (the static penetration,
-    :func:`weight_bearing_depth`) and the forward position keeps the lowest contact sphere
-    at the x where it started (no sliding): a guess whose contact forces balance gravity;
+    every time the base height makes the contacts carry the body weight at rest (the
+    static penetration, :func:`weight_bearing_depth`) and the forward position keeps the
+    lowest contact sphere at the x where it started (no sliding): a guess whose contact
+    forces balance gravity;
     speeds by finite differences, zero at the ends; activations and excitations 0.1
     (activation dynamics at rest), device controls 0, the rest Moco's bounds guess."""
     guess = solver.createGuess("bounds")
