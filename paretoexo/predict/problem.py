@@ -482,8 +482,11 @@ def foot_on_floor_height(model, pose: dict, coordinate: str = "pelvis_ty",
 
 
 def warm_guess(fresh, previous):
-    """``fresh`` (a guess of this problem) with every state and control that ``previous``
-    (a neighbouring solve's MocoTrajectory) also has, resampled to its times."""
+    """``fresh`` (a guess of this problem) with every state, control and derivative (the
+    implicit mode's accelerations ``<coordinate>/accel``, MocoTrajectory.setDerivative)
+    that ``previous`` (a neighbouring solve's MocoTrajectory) also has, resampled to its
+    times: without the accelerations an implicit-mode warm start violates its own
+    multibody residuals."""
     fresh.resampleWithNumTimes(previous.getNumTimes())
     fresh.setTime(previous.getTime())
     names = set(previous.getStateNames())
@@ -494,4 +497,8 @@ def warm_guess(fresh, previous):
     for name in fresh.getControlNames():
         if name in names:
             fresh.setControl(name, _vector(previous.getControlMat(name)))
+    names = set(previous.getDerivativeNames())
+    for name in fresh.getDerivativeNames():
+        if name in names:
+            fresh.setDerivative(name, _vector(previous.getDerivativeMat(name)))
     return fresh
