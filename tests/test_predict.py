@@ -229,3 +229,24 @@ def test_task_solver_settings_and_sweep_orders(config, squat2d, tmp_path, raw_da
     bad.write_text(open(CONFIG).read().replace('guess = "grounded"', 'guess = "straight"'))
     with pytest.raises(InputError, match="task.squat2d.guess"):
         load_config(bad, "squat2d", data_root=raw_data)
+
+
+def test_warm_start_reproduces_the_direct_solve(config, swept, tmp_path):
+    """The unassisted problem warm-started from the assisted solution (states, controls
+    and the implicit mode's accelerations copied) converges to the direct solve's optimum:
+    the same objective within IPOPT's convergence tolerance (relative, the config's
+    ``convergence_tolerance``) and the same end pose."""
+    import opensim as osim
+
+    from paretoexo.predict.solve import solve_task
+    from paretoexo.predict.sweep import load_result
+
+    out, summary = swept
+    base_key, assisted_key = (row["cache_key"] for row in summary["rows"])
+    direct = load_result(out / "cache" / f"{base_key}.npz")
+    previous = osim.MocoTrajectory(str(out / "cache" / f"{assisted_key}.sto"))
+    warm, _ = solve_task(config.task, None, config.settings, tmp_path, previous)
+    assert warm.success and warm.warm_started, (warm.status, warm.iterations)
+    assert warm.objective == pytest.approx(direct.objective,
+                                           rel=config.settings.convergence_tolerance)
+    assert warm.pose_error(config.task, "final") < 1e-3
