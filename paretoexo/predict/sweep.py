@@ -3,7 +3,9 @@
 maximise the reduction of muscle effort (or of the metabolic rate) subject to device power
 <= epsilon, realised as in the tracking sweep (:mod:`paretoexo.sweep.points`) by bounding
 the actuators' torques: the unassisted solve, then the bounds of ``caps_Nm`` from the
-largest down, each solve warm-started from the previous one (its neighbour on the grid).
+largest down (or, with the task's ``sweep_order = "continuation"``, the bounds from the
+largest down and the unassisted solve last), each solve warm-started from the previous one
+(its neighbour on the grid).
 Each solve is scored (:mod:`.solve`) and the non-dominated ones are marked with
 :func:`paretoexo.sweep.pareto.non_dominated` (f1 = reduction in %, maximised; f2 = mean
 positive device power in W/kg, minimised); a solve that did not converge has NaN f1 and
@@ -54,7 +56,9 @@ class PredictConfig:
 
 
 def load_config(path, task_name: str | None = None, data_root=None) -> PredictConfig:
-    """Read and check a predict config (every field; errors name the file and field)."""
+    """Read and check a predict config (every field; errors name the file and field).
+    The solver settings are ``[solver]`` with the chosen task's ``[task.NAME.solver]``
+    over them."""
     from paretoexo.config import data_dir
 
     path = Path(path)
@@ -66,15 +70,21 @@ def load_config(path, task_name: str | None = None, data_root=None) -> PredictCo
     if not isinstance(tasks_doc, dict) or not tasks_doc:
         raise InputError(path, "task", "missing: expected [task.NAME] tables")
     root = Path(data_root) if data_root else data_dir()
-    tasks = {n: task_from(path, dict(t, name=n), root) for n, t in tasks_doc.items()}
+    overrides = {n: t.get("solver", {}) if isinstance(t, dict) else {}
+                 for n, t in tasks_doc.items()}
+    tasks = {n: task_from(path, {k: v for k, v in dict(t, name=n).items() if k != "solver"},
+                          root) for n, t in tasks_doc.items()}
     chosen = task_name or head.get("task")
     if chosen not in tasks:
         raise InputError(path, "predict.task", f"is {chosen!r}; expected one of "
                          f"{', '.join(tasks)}")
+    if not isinstance(overrides[chosen], dict):
+        raise InputError(path, f"task.{chosen}.solver", "expected a table of solver settings")
     return PredictConfig(name=str(head.get("name", path.stem)), task=tasks[chosen],
                          tasks=tasks, caps=parse_caps(path, "predict.caps_Nm",
                                                       head.get("caps_Nm")),
-                         settings=solver_settings(path, doc.get("solver")),
+                         settings=solver_settings(path, dict(doc.get("solver") or {},
+                                                             **overrides[chosen])),
                          compare_tracking=bool(head.get("compare_tracking", False)),
                          source=str(path))
 
@@ -114,13 +124,16 @@ def load_result(path: Path) -> PredictResult:
     return PredictResult(**meta, **arrays)
 
 
-def sweep_caps(task: Task, caps: list[float]) -> list[dict]:
-    """The solve order: unassisted first, then every bound from the largest down (each
-    joint of the device alike), duplicates and 0 (= unassisted) once."""
-    order = [{j: 0.0 for j in task.joints}]
-    for cap in sorted({c for c in caps if c > 0}, reverse=True):
-        order.append({j: cap for j in task.joints})
-    return order
+def sweep_caps(task: Task, caps: list[float], order: str = "unassisted-first") -> list[dict]:
+    """The solve order, each joint of the device alike, duplicates and 0 (= unassisted)
+    once: ``"unassisted-first"``: unassisted, then every bound from the largest down;
+    ``"continuation"``: every bound from the largest down, then unassisted, so that each
+    solve starts from the solution with the next looser bound (a continuation in the
+    torque bound, ending at the device held at 0)."""
+    unassisted = {j: 0.0 for j in task.joints}
+    bounds = [{j: cap for j in task.joints}
+              for cap in sorted({c for c in caps if c > 0}, reverse=True)]
+    return bounds + [unassisted] if order == "continuation" else [unassisted] + bounds
 
 
 def run_sweep(config: PredictConfig, cache: Path, workdir: Path, log=print):
@@ -130,7 +143,7 @@ def run_sweep(config: PredictConfig, cache: Path, workdir: Path, log=print):
     cache, workdir = Path(cache), Path(workdir)
     cache.mkdir(parents=True, exist_ok=True)
     out, previous, previous_key = [], None, "linear"
-    for caps in sweep_caps(config.task, config.caps):
+    for caps in sweep_caps(config.task, config.caps, config.task.sweep_order):
         key = cache_key(config.task, caps, config.settings, previous_key)
         npz, sto = cache / f"{key}.npz", cache / f"{key}.sto"
         label = cap_label(caps)
@@ -162,7 +175,7 @@ def front_rows(task: Task, solves) -> list[dict]:
     solve, ``power_W_per_kg`` = f2 of METHOD.md section 5) and the predictive front marks."""
     from paretoexo.sweep.pareto import non_dominated
 
-    base = solves[0][1]
+    base = next((r for caps, r, _, _ in solves if not r.actuators), solves[0][1])
     rows = []
     for caps, r, key, hit in solves:
         ok = r.success and base.success
