@@ -102,7 +102,9 @@ def cache_key(task: Task, caps: dict, settings: SolverSettings, guess: str) -> s
 
     doc = {"model": sha256_file(task.model), "task": task.record(),
            "caps": {j: ("inf" if math.isinf(c) else c) for j, c in caps.items()},
-           "solver": settings.record(), "guess": guess, "opensim": osim.GetVersion(),
+           "solver": {k: v for k, v in settings.record().items()
+                      if k != "print_level"},      # how much IPOPT prints decides nothing
+           "guess": guess, "opensim": osim.GetVersion(),
            "code": _source_digest()}
     return hashlib.sha256(json.dumps(doc, sort_keys=True, default=str).encode()).hexdigest()[:32]
 
