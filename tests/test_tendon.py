@@ -294,6 +294,10 @@ def test_compliant_batch_copies_the_ideal_where_no_cap_binds():
     assert info["solved_frames"] == int((~free).sum()) > 0
     assert np.array_equal(capped.activations[free], ideal.activations[free])
     assert np.max(np.abs(capped.activations[~free] - ideal.activations[~free])) > 1e-3
+    # caps the ideal device never reaches: no frame to solve, the ideal's solution throughout
+    loose = solve_batch(trial, "bi", [{"hip": 1e4, "knee": 1e4}], tendon="model")[0]
+    assert loose.solver["tendon"]["solved_frames"] == 0
+    assert np.array_equal(loose.activations, ideal.activations)
 
 
 def test_compliant_batch_reports_failed_cap_vectors_in_their_place():

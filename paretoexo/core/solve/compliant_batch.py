@@ -69,6 +69,22 @@ class Rows:
     source: np.ndarray       # (R,) the row whose converged state this one took, or -1
     iterations: np.ndarray   # (R,) fixed-point iterations the row took (its source's, if any)
 
+    @classmethod
+    def start(cls, frame, pair, caps, activations, fibres, lam, c) -> "Rows":
+        """Open rows at ``frame`` / ``pair`` started from the activations (R x m), fibre
+        states (FIBRE_ARRAYS name -> R x m) and multipliers (R x k) of a known solution;
+        ``c`` the compliant muscles (the iterate's columns); ``caps`` R x d."""
+        n = len(frame)
+        fibres = {k: np.array(fibres[k], float) for k in FIBRE_ARRAYS}
+        return cls(frame=frame, pair=pair, caps=np.asarray(caps, float),
+                   a=activations[:, c].copy(),
+                   w=(fibres["fiber_length"] * np.cos(fibres["pennation"]))[:, c],
+                   lam=np.array(lam, float), a_qp=np.array(activations, float),
+                   fibres=fibres, relax=np.ones(n), previous=np.full(n, np.inf),
+                   change=np.full(n, np.inf), open=np.ones(n, bool),
+                   failed=np.zeros(n, bool), residual=np.full(n, np.inf),
+                   source=np.full(n, -1), iterations=np.zeros(n, int))
+
 
 def solve_compliant_batch(trial, config, caps_list, opts, rigid_solve) -> list:
     """Solutions (or SolverErrors) of ``trial`` with compliant tendons for every caps of
@@ -128,16 +144,9 @@ def solve_frames(trial, config, caps, opts, rigid_solve, model: TendonModel | No
     rigid = rigid_solve(trial, config, caps, **dict(opts, tendon="rigid"))
     n, c = trial.n_frames, model.compliant
     base = {k: np.asarray(getattr(trial, k), float) for k in FIBRE_ARRAYS}
-    rows = Rows(frame=np.arange(n), pair=np.zeros(n, int),
-                caps=np.broadcast_to(device.caps[prob.free].astype(float),
-                                     (n, len(prob.free))),
-                a=rigid.activations[:, c].copy(),
-                w=(base["fiber_length"] * np.cos(base["pennation"]))[:, c],
-                lam=rigid.reserves[:, prob.coupled] / prob.w_r ** 2,
-                a_qp=rigid.activations.copy(), fibres={k: v.copy() for k, v in base.items()},
-                relax=np.ones(n), previous=np.full(n, np.inf), change=np.full(n, np.inf),
-                open=np.ones(n, bool), failed=np.zeros(n, bool), residual=np.full(n, np.inf),
-                source=np.full(n, -1), iterations=np.zeros(n, int))
+    rows = Rows.start(np.arange(n), np.zeros(n, int),
+                      np.broadcast_to(device.caps[prob.free].astype(float), (n, len(prob.free))),
+                      rigid.activations, base, rigid.reserves[:, prob.coupled] / prob.w_r ** 2, c)
     iterate_rows(rows, trial, model, prob, opts)
     rows.residual[:] = equilibrium_residual(rows, trial, model)
     sol = None
@@ -159,19 +168,10 @@ def binding_rows(ideal, devices, batched, prob, lam0, c) -> Rows:
         frames.append(t)
         pairs.append(np.full(len(t), p))
     frame, pair = np.concatenate(frames), np.concatenate(pairs)
-    n_rows = len(frame)
-    fib = ideal.fibres
-    return Rows(frame=frame, pair=pair,
-                caps=np.array([devices[p].caps[prob.free] for p in pair], float).reshape(
-                    n_rows, len(prob.free)),
-                a=ideal.activations[frame][:, c].copy(),
-                w=(fib["fiber_length"] * np.cos(fib["pennation"]))[frame][:, c],
-                lam=lam0[frame].copy(), a_qp=ideal.activations[frame].copy(),
-                fibres={k: np.asarray(fib[k])[frame].copy() for k in FIBRE_ARRAYS},
-                relax=np.ones(n_rows), previous=np.full(n_rows, np.inf),
-                change=np.full(n_rows, np.inf), open=np.ones(n_rows, bool),
-                failed=np.zeros(n_rows, bool), residual=np.full(n_rows, np.inf),
-                source=np.full(n_rows, -1), iterations=np.zeros(n_rows, int))
+    caps = np.array([devices[p].caps[prob.free] for p in pair], float)
+    fibres = {k: np.asarray(ideal.fibres[k])[frame] for k in FIBRE_ARRAYS}
+    return Rows.start(frame, pair, caps.reshape(len(frame), len(prob.free)),
+                      ideal.activations[frame], fibres, lam0[frame], c)
 
 
 def iterate_in_waves(rows: Rows, trial, model, prob, opts, devices, batched) -> None:
@@ -277,7 +277,7 @@ def iterate_rows(rows: Rows, trial, model: TendonModel, prob, opts, subset=None)
         sub = row_problem(trial, prob, t, rows.fibres["force_capacity"][idx],
                           rows.fibres["passive_force"][idx], opts)
         lam, converged, _ = dual_newton(sub, rows.lam[idx], frame_caps=rows.caps[idx])
-        a_qp = np.minimum(np.maximum(np.matmul(lam[:, None, :], sub.A)[:, 0], 0.0), 1.0)
+        a_qp = primal_from_dual(sub, lam)[0]           # a does not depend on the caps
         rows.lam[idx], rows.a_qp[idx] = lam, a_qp
         rows.failed[idx] |= ~converged
         change = np.max(np.abs(a_qp[:, c] - rows.a[idx]), axis=1)
