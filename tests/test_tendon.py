@@ -164,6 +164,27 @@ def test_equilibrium_matches_opensim(osim, model, arrays):
     assert checked >= 40
 
 
+@pytest.mark.parametrize("activation", [0.0, 0.02, 0.3, 1.0])
+def test_end_balances_decide_as_the_balance_does(trial, activation):
+    """The force balance at the bracket's ends read as P a + Q (it is affine in a at a
+    fixed fibre length) decides clamped and slack fibres as evaluating the balance there
+    does, and gives the same fibre states (at a = 0 about a third of subject 11's elements
+    have slack tendons, so that branch is exercised)."""
+    model = TendonModel.from_trial(trial)
+    c = model.compliant
+    l_mt, v_mt = trial.mt_length[:, c], trial.mt_velocity[:, c]
+    a = np.full(l_mt.shape, activation)
+    direct = model.solve_equilibrium(a, l_mt, v_mt)
+    read = model.solve_equilibrium(a, l_mt, v_mt, ends=model.end_balances(l_mt, v_mt))
+    assert np.array_equal(direct.clamped, read.clamped)
+    assert np.array_equal(direct.slack, read.slack)
+    if activation == 0.0:
+        assert direct.slack.sum() > direct.slack.size / 4
+    np.testing.assert_allclose(read.tendon_force, direct.tendon_force, rtol=0,
+                               atol=1e-9 * model.max_isometric_force.max())
+    np.testing.assert_allclose(read.fiber_length, direct.fiber_length, rtol=1e-9)
+
+
 # -- the solver ----------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def trial(arrays):

@@ -19,7 +19,9 @@ SmoothSegmentedFunction is.
 The unknown is the fibre length along the tendon w = l_M cos(alpha), bracketed by
 [w_min, l_MT - l_Ts] (w_min from OpenSim's ``getMinimumFiberLength``; at the upper end the
 tendon is at its slack length and carries nothing) and found by Newton's method safeguarded
-by bisection (:func:`solve_equilibrium`) to ``EQUILIBRIUM_TOL`` F0. Two states have no root
+by bisection to ``EQUILIBRIUM_TOL`` F0 (:meth:`TendonModel.solve_equilibrium`; every element
+is a scalar root-finding problem, compiled with numba in :func:`_equilibrium`, so that each
+stops on its own and the iteration makes no array temporaries). Two states have no root
 in the bracket and are reported, not hidden: a fibre at its minimum length that pulls harder
 than the tendon (``clamped``, OpenSim clamps the fibre there too), and a slack tendon with a
 compressive fibre force (a shortening, inactive fibre whose damping force is negative;
@@ -31,6 +33,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from paretoexo.errors import InputError
 from paretoexo.opensim.muscles import CURVE_KINDS
@@ -38,7 +41,7 @@ from paretoexo.opensim.muscles import CURVE_KINDS
 #: Equilibrium residual (fraction of F0) at which the Newton iteration stops: far below
 #: OpenSim's own tolerance in ``computeInitialFiberEquilibrium`` (1e-8 F0).
 EQUILIBRIUM_TOL = 1e-11
-#: Newton / bisection iterations per equilibrium solve, and velocity passes.
+#: Newton / bisection iterations per equilibrium solve.
 EQUILIBRIUM_ITERATIONS = 80
 #: Bracket width (m) at which the root is located to round-off.
 ROOT_WIDTH = 1e-15
@@ -47,49 +50,184 @@ ROOT_WIDTH = 1e-15
 TENDON_ARRAYS = ("tendon_compliant", "fiber_damping", "minimum_fiber_length", "curve_rows",
                  "curve_domain", "curve_values", "curve_slopes")
 
-
-#: The curves of the force balance, in the order :meth:`TendonModel.four_curves` returns.
+#: The curves of the force balance, in the order :func:`_balance` reads their rows.
 _BALANCE_CURVES = ("fl_active", "fl_passive", "fv", "tendon")
+#: The FibreState arrays :func:`_equilibrium` returns, in its order.
+_STATE_ARRAYS = ("fiber_length", "fiber_velocity", "pennation", "cos_alpha", "fl_active", "fv",
+                 "fl_passive", "force_capacity", "passive_force", "tendon_force", "residual")
 
 
 @dataclass
 class CurveTable:
     """Tabulated curves: row k has ``values`` and ``slopes`` at N equally spaced nodes over
-    ``domain[k]``. :meth:`evaluate` interpolates by cubic Hermite (error h^4 max|f''''|/384
-    where the curve is smooth between nodes, h^3 times the jump of f''' across a Bezier
-    segment joint; OpenSim's quintic Bezier segments are C2) and extrapolates linearly with
-    the end slope beyond the domain."""
+    ``domain[k]``. :meth:`evaluate` interpolates by cubic Hermite (:func:`_hermite`)."""
 
     domain: np.ndarray      # (K, 2)
     values: np.ndarray      # (K, N)
     slopes: np.ndarray      # (K, N)
 
     def __post_init__(self):
-        self._values = np.ascontiguousarray(self.values).ravel()
-        self._slopes = np.ascontiguousarray(self.slopes).ravel()
-        self._nodes = self.values.shape[1]
+        self.flat = (np.ascontiguousarray(self.values, dtype=float).ravel(),
+                     np.ascontiguousarray(self.slopes, dtype=float).ravel(),
+                     np.ascontiguousarray(self.domain, dtype=float),
+                     int(np.shape(self.values)[1]))
 
     def evaluate(self, row, x):
-        """(value, slope) of curve ``row`` (int array broadcasting with ``x``) at ``x``.
-        Beyond the domain the Hermite polynomial of the end interval is evaluated at the
-        end point and continued with its slope there (the end node's slope)."""
+        """(value, slope) of curve ``row`` (int array broadcasting with ``x``) at ``x``."""
         x = np.asarray(x, float)
-        row = np.broadcast_to(row, x.shape)
-        lo, hi = self.domain[row, 0], self.domain[row, 1]
-        n = self._nodes
-        step = (hi - lo) / (n - 1)
-        xc = np.minimum(np.maximum(x, lo), hi)
-        u = (xc - lo) / step
-        j = np.minimum(u.astype(np.intp), n - 2)
-        t = u - j
-        i = row * n + j
-        y0, y1 = self._values.take(i), self._values.take(i + 1)
-        s0, s1 = self._slopes.take(i) * step, self._slopes.take(i + 1) * step
-        t2 = t * t
-        dy = y1 - y0
-        value = y0 + t * s0 + t2 * (3 * dy - 2 * s0 - s1) + t2 * t * (s0 + s1 - 2 * dy)
-        slope = (s0 + 2 * t * (3 * dy - 2 * s0 - s1) + 3 * t2 * (s0 + s1 - 2 * dy)) / step
-        return value + slope * (x - xc), slope
+        row = np.broadcast_to(np.asarray(row, np.int64), x.shape)
+        value, slope = _evaluate_many(*self.flat, np.ascontiguousarray(row).ravel(),
+                                      np.ascontiguousarray(x).ravel())
+        return value.reshape(x.shape), slope.reshape(x.shape)
+
+
+@njit(cache=True)
+def _hermite(values, slopes, domain, nodes, row, x):
+    """(value, slope) of tabulated curve ``row`` at ``x``: the cubic Hermite polynomial of
+    OpenSim's values and slopes at the nodes around x (error h^4 max|f''''|/384 where the
+    curve is smooth between nodes, h^3 times the jump of f''' across a Bezier segment joint;
+    OpenSim's quintic Bezier segments are C2). Beyond the domain: the end interval's
+    polynomial at the end point, continued with its slope there (the end node's slope), as
+    OpenSim's SmoothSegmentedFunction continues linearly."""
+    lo, hi = domain[row, 0], domain[row, 1]
+    step = (hi - lo) / (nodes - 1)
+    xc = min(max(x, lo), hi)
+    u = (xc - lo) / step
+    j = min(int(u), nodes - 2)
+    t = u - j
+    i = row * nodes + j
+    y0, y1 = values[i], values[i + 1]
+    s0, s1 = slopes[i] * step, slopes[i + 1] * step
+    t2 = t * t
+    dy = y1 - y0
+    value = y0 + t * s0 + t2 * (3 * dy - 2 * s0 - s1) + t2 * t * (s0 + s1 - 2 * dy)
+    slope = (s0 + 2 * t * (3 * dy - 2 * s0 - s1) + 3 * t2 * (s0 + s1 - 2 * dy)) / step
+    return value + slope * (x - xc), slope
+
+
+@njit(cache=True)
+def _evaluate_many(values, slopes, domain, nodes, rows, x):
+    value, slope = np.empty(len(x)), np.empty(len(x))
+    for e in range(len(x)):
+        value[e], slope[e] = _hermite(values, slopes, domain, nodes, rows[e], x[e])
+    return value, slope
+
+
+@njit(cache=True)
+def _balance(w, a, l_mt, v_mt, v_fixed, fixed, l0, lts, h, vmax, beta, rows,
+             values, slopes, domain, nodes):
+    """g(w) = (fibre force along the tendon - tendon force) / F0 of the module docstring's
+    balance at the fibre length along the tendon w, and dg/dw (the fibre's stiffness along
+    the tendon plus the tendon's; with v_M = v_MT cos(alpha), the velocity's dependence on
+    w through cos(alpha) included); then f_L, f_PE, f_V and f_T there. ``rows``: the
+    muscle's four curve rows (a tuple) in :data:`_BALANCE_CURVES` order; ``fixed``: the fibre velocity is
+    ``v_fixed`` (m/s)."""
+    lm = np.sqrt(w * w + h * h)
+    cos_a = w / lm
+    if fixed:
+        v, dv_dw = v_fixed / (l0 * vmax), 0.0
+    else:
+        v = v_mt * cos_a / (l0 * vmax)
+        dv_dw = v_mt / (l0 * vmax) * h * h / lm ** 3
+    r_fl, r_fpe, r_fv, r_ft = rows
+    fl, dfl = _hermite(values, slopes, domain, nodes, r_fl, lm / l0)
+    fpe, dfpe = _hermite(values, slopes, domain, nodes, r_fpe, lm / l0)
+    fv, dfv = _hermite(values, slopes, domain, nodes, r_fv, v)
+    ft, dft = _hermite(values, slopes, domain, nodes, r_ft, (l_mt - w) / lts)
+    fibre = a * fl * fv + fpe + beta * v
+    dfibre_dw = (a * dfl * fv + dfpe) / l0 * cos_a + (a * fl * dfv + beta) * dv_dw
+    dg = dfibre_dw * cos_a + fibre * h * h / lm ** 3 + dft / lts
+    return fibre * cos_a - ft, dg, fl, fpe, fv, ft
+
+
+@njit(cache=True)
+def _equilibrium(a, l_mt, v_mt, start, v_fixed, fixed, ends, has_ends, col, l0, lts, h, f0,
+                 vmax, beta, lmin, rows, values, slopes, domain, nodes):
+    """The fibre state of every element e (muscle ``col[e]``; the muscle parameters are
+    indexed by column): the root of :func:`_balance` on [w_min, l_MT - l_Ts] by Newton's
+    method safeguarded by bisection, from ``start[e]`` (or the bracket's middle where NaN),
+    to EQUILIBRIUM_TOL or a bracket of ROOT_WIDTH; ``clamped`` where the balance is already
+    >= 0 at w_min (the fibre stays there), ``slack`` where it is <= 0 at the slack-tendon
+    end (the fibre is taken there); with ``has_ends`` those two tests read the balance at
+    the ends from ``ends`` (:func:`_end_balances`) instead of evaluating it. Returns the
+    :data:`_STATE_ARRAYS` (11 x E) and the two flags."""
+    n = len(a)
+    out = np.empty((11, n))
+    clamped = np.zeros(n, np.bool_)
+    slack = np.zeros(n, np.bool_)
+    for e in range(n):
+        k = col[e]
+        r = (rows[k, 0], rows[k, 1], rows[k, 2], rows[k, 3])     # scalars: no array view
+        ae, le, ve, vf = a[e], l_mt[e], v_mt[e], (v_fixed[e] if fixed else 0.0)
+        w_lo = np.sqrt(max(lmin[k] ** 2 - h[k] ** 2, 0.0))
+        w_hi = max(le - lts[k], w_lo)
+        w = w_lo
+        if has_ends:
+            clamped[e] = ae * ends[0, e] + ends[1, e] >= 0.0
+            slack[e] = not clamped[e] and ae * ends[2, e] + ends[3, e] <= 0.0
+            if clamped[e] or slack[e]:
+                w = w_hi if slack[e] else w_lo
+                g, dg, fl, fpe, fv, ft = _balance(w, ae, le, ve, vf, fixed, l0[k], lts[k],
+                                                  h[k], vmax[k], beta[k], r, values, slopes,
+                                                  domain, nodes)
+        else:
+            g, dg, fl, fpe, fv, ft = _balance(w, ae, le, ve, vf, fixed, l0[k], lts[k], h[k],
+                                              vmax[k], beta[k], r, values, slopes,
+                                              domain, nodes)
+            clamped[e] = g >= 0.0
+            if not clamped[e]:
+                w = w_hi
+                g, dg, fl, fpe, fv, ft = _balance(w, ae, le, ve, vf, fixed, l0[k], lts[k],
+                                                  h[k], vmax[k], beta[k], r, values,
+                                                  slopes, domain, nodes)
+                slack[e] = g <= 0.0
+        if not (clamped[e] or slack[e]):
+            w = 0.5 * (w_lo + w_hi) if np.isnan(start[e]) else min(max(start[e], w_lo), w_hi)
+            lo, hi = w_lo, w_hi
+            for i in range(EQUILIBRIUM_ITERATIONS + 1):   # the last pass evaluates only
+                g, dg, fl, fpe, fv, ft = _balance(w, ae, le, ve, vf, fixed, l0[k], lts[k],
+                                                  h[k], vmax[k], beta[k], r, values,
+                                                  slopes, domain, nodes)
+                if (abs(g) <= EQUILIBRIUM_TOL or hi - lo <= ROOT_WIDTH
+                        or i == EQUILIBRIUM_ITERATIONS):
+                    break
+                if g < 0.0:
+                    lo = w
+                elif g > 0.0:
+                    hi = w
+                newton = w - g / dg if dg != 0.0 else np.nan
+                w = newton if lo < newton < hi else 0.5 * (lo + hi)
+        lm = np.sqrt(w * w + h[k] ** 2)
+        cos_a = w / lm
+        velocity = vf if fixed else ve * cos_a
+        v = velocity / (l0[k] * vmax[k])
+        capacity = f0[k] * fl * fv * cos_a
+        passive = f0[k] * (fpe + beta[k] * v) * cos_a
+        out[0, e], out[1, e], out[3, e] = lm, velocity, cos_a
+        out[2, e] = np.arccos(min(max(cos_a, -1.0), 1.0))
+        out[4, e], out[5, e], out[6, e] = fl, fv, fpe
+        out[7, e], out[8, e], out[9, e] = capacity, passive, f0[k] * ft
+        out[10, e] = abs(ae * capacity + passive - f0[k] * ft) / f0[k]
+    return out, clamped, slack
+
+
+@njit(cache=True)
+def _end_balances(l_mt, v_mt, col, l0, lts, h, vmax, beta, lmin, rows, values, slopes, domain,
+                  nodes):
+    """(4, E): the balance g of :func:`_balance` at w_min and at the slack-tendon end as
+    a P + Q (at a fixed fibre length g is affine in a): P_min, Q_min, P_slack, Q_slack."""
+    out = np.empty((4, len(l_mt)))
+    for e in range(len(l_mt)):
+        k = col[e]
+        r = (rows[k, 0], rows[k, 1], rows[k, 2], rows[k, 3])
+        w_lo = np.sqrt(max(lmin[k] ** 2 - h[k] ** 2, 0.0))
+        for i, w in enumerate((w_lo, max(l_mt[e] - lts[k], w_lo))):
+            g0, _, fl, _, fv, _ = _balance(w, 0.0, l_mt[e], v_mt[e], 0.0, False, l0[k], lts[k],
+                                           h[k], vmax[k], beta[k], r, values, slopes, domain,
+                                           nodes)
+            out[2 * i, e] = fl * fv * w / np.sqrt(w * w + h[k] ** 2)    # f_L f_V cos(alpha)
+            out[2 * i + 1, e] = g0
+    return out
 
 
 @dataclass
@@ -151,119 +289,59 @@ class TendonModel:
                                      np.asarray(trial.curve_values),
                                      np.asarray(trial.curve_slopes)))
 
-    def curve(self, kind: str, x):
-        return self.curves.evaluate(self.rows[:, CURVE_KINDS.index(kind)], x)
+    def _kernel_arguments(self):
+        """The muscle parameters and curves as :func:`_equilibrium` takes them."""
+        params = tuple(np.array(x, dtype=float) for x in (
+            self.optimal_fiber_length, self.tendon_slack_length, self.width,
+            self.max_isometric_force, self.max_contraction_velocity, self.fiber_damping,
+            self.minimum_fiber_length))
+        rows = np.ascontiguousarray(
+            self.rows[:, [CURVE_KINDS.index(k) for k in _BALANCE_CURVES]], dtype=np.int64)
+        return params, rows
 
-    def four_curves(self, fibre_length, velocity, tendon_length):
-        """(value, slope) of f_L, f_PE (at the normalised fibre length), f_V (at the
-        normalised velocity) and f_T (at the normalised tendon length), in one table
-        lookup (:meth:`CurveTable.evaluate` on the four stacked)."""
-        x = (fibre_length, fibre_length, velocity, tendon_length)
-        shape = np.broadcast_shapes(*(np.shape(v) for v in x), self.rows.shape[:1])
-        stacked = np.stack([np.broadcast_to(v, shape) for v in x])
-        rows = np.stack([np.broadcast_to(self.rows[:, CURVE_KINDS.index(k)], shape)
-                         for k in _BALANCE_CURVES])
-        value, slope = self.curves.evaluate(rows, stacked)
-        return [(value[i], slope[i]) for i in range(4)]
+    def end_balances(self, l_mt, v_mt) -> np.ndarray:
+        """(4, n, c) the force balance at both ends of the bracket as a P + Q
+        (:func:`_end_balances`), at musculotendon lengths and velocities ``l_mt``, ``v_mt``
+        (n x c): what :meth:`solve_equilibrium` takes as ``ends`` at these frames, so that
+        repeated solves at the same frames skip those evaluations."""
+        shape = np.broadcast_shapes(np.shape(l_mt), np.shape(v_mt))
+        (l0, lts, h, _, vmax, beta, lmin), rows = self._kernel_arguments()
+        out = _end_balances(_flat(l_mt, shape), _flat(v_mt, shape), _columns(shape),
+                            l0, lts, h, vmax, beta, lmin, rows, *self.curves.flat)
+        return out.reshape((4, *shape))
 
-    def normalised_velocity(self, fiber_velocity):
-        """v~ = v_M / (l_opt v_max)."""
-        return fiber_velocity / (self.optimal_fiber_length * self.max_contraction_velocity)
-
-    def balance(self, w, a, l_mt, v_mt, fiber_velocity=None):
-        """g(w) = (fibre force along the tendon - tendon force) / F0 at fibre lengths along
-        the tendon ``w``, with the fibre velocity of :meth:`fibre_velocity` (or the given
-        ``fiber_velocity``, m/s), and dg/dw (the fibre's stiffness along the tendon plus the
-        tendon's, the velocity's dependence on w through cos(alpha) included)."""
-        l0, h = self.optimal_fiber_length, self.width
-        lm = np.sqrt(w * w + h * h)
-        cos_a = w / lm
-        if fiber_velocity is None:
-            v_norm = self.normalised_velocity(v_mt * cos_a)
-            dv_dw = v_norm / cos_a * h * h / lm ** 3
-        else:
-            v_norm, dv_dw = self.normalised_velocity(fiber_velocity), 0.0
-        (fl, dfl), (fpe, dfpe), (fv, dfv), (ft, dft) = self.four_curves(
-            lm / l0, v_norm, (l_mt - w) / self.tendon_slack_length)
-        fibre = a * fl * fv + fpe + self.fiber_damping * v_norm
-        dfibre_dw = (a * dfl * fv + dfpe) / l0 * cos_a + (a * fl * dfv + self.fiber_damping) * dv_dw
-        dg = dfibre_dw * cos_a + fibre * h * h / lm ** 3 + dft / self.tendon_slack_length
-        return fibre * cos_a - ft, dg
-
-    def fibre_velocity(self, w, v_mt):
-        """Fibre velocity (m/s) of the musculotendon velocity taken up by the fibre at its
-        equilibrium pennation, v_M = v_MT cos(alpha) (the tendon's own rate of stretch
-        neglected in the velocity only; module docstring)."""
-        return v_mt * w / np.sqrt(w * w + self.width ** 2)
-
-    def root(self, w, a, l_mt, v_mt, w_lo, w_hi, open_, fiber_velocity=None):
-        """The root of :meth:`balance` in w on the elements ``open_`` (the others keep
-        ``w``): Newton's method safeguarded by bisection on [w_lo, w_hi], to
-        ``EQUILIBRIUM_TOL`` or a bracket of ``ROOT_WIDTH``."""
-        shape = open_.shape
-        todo = np.flatnonzero(open_.ravel())
-        w = np.array(w, float).ravel()
-        fixed = fiber_velocity is not None
-        a, l_mt, v_mt, lo, hi, vf = (np.broadcast_to(x, shape).ravel().copy()
-                                     for x in (a, l_mt, v_mt, w_lo, w_hi,
-                                               fiber_velocity if fixed else 0.0))
-        cols = np.broadcast_to(np.arange(shape[-1]), shape).ravel()
-        for _ in range(EQUILIBRIUM_ITERATIONS):
-            if not len(todo):
-                break
-            g, dg = self.subset(cols[todo]).balance(w[todo], a[todo], l_mt[todo], v_mt[todo],
-                                                    vf[todo] if fixed else None)
-            busy = (np.abs(g) > EQUILIBRIUM_TOL) & (hi[todo] - lo[todo] > ROOT_WIDTH)
-            todo, g, dg = todo[busy], g[busy], dg[busy]
-            wt = w[todo]
-            lo[todo] = np.where(g < 0.0, wt, lo[todo])
-            hi[todo] = np.where(g > 0.0, wt, hi[todo])
-            with np.errstate(divide="ignore", invalid="ignore"):
-                newton = wt - g / dg
-            inside = (newton > lo[todo]) & (newton < hi[todo]) & np.isfinite(newton)
-            w[todo] = np.where(inside, newton, 0.5 * (lo[todo] + hi[todo]))
-        return w.reshape(shape)
-
-    def subset(self, cols) -> "TendonModel":
-        """The same model for the muscle columns ``cols`` (one entry per element)."""
-        out = object.__new__(TendonModel)
-        for name, value in self.__dict__.items():
-            out.__dict__[name] = value if name == "curves" else value[cols]
-        return out
-
-    def solve_equilibrium(self, a, l_mt, v_mt, start=None, fiber_velocity=None) -> FibreState:
+    def solve_equilibrium(self, a, l_mt, v_mt, start=None, fiber_velocity=None,
+                          ends=None) -> FibreState:
         """The fibre state at activations ``a``, musculotendon lengths ``l_mt`` and
-        lengthening velocities ``v_mt`` (n x c each): the root of :meth:`balance` on the
-        bracket of the module docstring, from ``start`` (fibre lengths along the tendon,
-        e.g. the last solution) or the middle of the bracket; with ``fiber_velocity``
-        (m/s) at that fibre velocity instead of :meth:`fibre_velocity`'s."""
-        fv = fiber_velocity
-        h = self.width
-        w_lo = np.broadcast_to(np.sqrt(np.maximum(self.minimum_fiber_length ** 2 - h * h, 0.0)),
-                               l_mt.shape).copy()
-        w_hi = np.maximum(l_mt - self.tendon_slack_length, w_lo)
-        clamped = self.balance(w_lo, a, l_mt, v_mt, fv)[0] >= 0.0
-        slack = (self.balance(w_hi, a, l_mt, v_mt, fv)[0] <= 0.0) & ~clamped
-        w = 0.5 * (w_lo + w_hi) if start is None else np.clip(start, w_lo, w_hi)
-        w = self.root(w, a, l_mt, v_mt, w_lo, w_hi, ~(clamped | slack), fv)
-        w = np.where(clamped, w_lo, np.where(slack, w_hi, w))
-        return self.state(w, a, l_mt, v_mt, clamped, slack, fv)
+        lengthening velocities ``v_mt`` (n x c each, columns the compliant muscles): the
+        root of the force balance on the bracket of the module docstring
+        (:func:`_equilibrium`), from ``start`` (fibre lengths along the tendon, e.g. the
+        last solution) or the middle of the bracket; with ``fiber_velocity`` (m/s) at that
+        fibre velocity instead of v_MT cos(alpha); ``ends``: :meth:`end_balances` at these
+        l_MT, v_MT (with the default fibre velocity only)."""
+        if ends is not None and fiber_velocity is not None:
+            raise ValueError("ends are the balance at v_M = v_MT cos(alpha); not with a "
+                             "given fiber_velocity")
+        shape = np.broadcast_shapes(np.shape(a), np.shape(l_mt), np.shape(v_mt))
+        params, rows = self._kernel_arguments()
+        flat_ends = (np.zeros((4, 1)) if ends is None else
+                     np.array(np.broadcast_to(ends, (4, *shape)), dtype=float).reshape(4, -1))
+        out, clamped, slack = _equilibrium(
+            _flat(a, shape), _flat(l_mt, shape), _flat(v_mt, shape),
+            _flat(start, shape, np.nan), _flat(fiber_velocity, shape),
+            fiber_velocity is not None, flat_ends, ends is not None, _columns(shape),
+            *params, rows, *self.curves.flat)
+        arrays = {name: out[i].reshape(shape) for i, name in enumerate(_STATE_ARRAYS)}
+        return FibreState(**arrays, clamped=clamped.reshape(shape), slack=slack.reshape(shape))
 
-    def state(self, w, a, l_mt, v_mt, clamped, slack, fiber_velocity=None) -> FibreState:
-        """Every fibre quantity at fibre lengths along the tendon ``w``."""
-        l0, h, f0 = self.optimal_fiber_length, self.width, self.max_isometric_force
-        lm = np.sqrt(w * w + h * h)
-        cos_a = w / lm
-        velocity = (self.fibre_velocity(w, v_mt) if fiber_velocity is None
-                    else np.broadcast_to(fiber_velocity, w.shape).astype(float))
-        v_norm = self.normalised_velocity(velocity)
-        (fl, _), (fpe, _), (fv, _), (ft, _) = self.four_curves(
-            lm / l0, v_norm, (l_mt - w) / self.tendon_slack_length)
-        capacity = f0 * fl * fv * cos_a
-        passive = f0 * (fpe + self.fiber_damping * v_norm) * cos_a
-        residual = np.abs(a * capacity + passive - f0 * ft) / f0
-        return FibreState(fiber_length=lm, fiber_velocity=velocity, pennation=np.arccos(np.clip(cos_a, -1.0, 1.0)),
-                          cos_alpha=cos_a, fl_active=fl, fv=fv, fl_passive=fpe,
-                          force_capacity=capacity, passive_force=passive,
-                          tendon_force=f0 * ft, residual=residual, clamped=clamped,
-                          slack=slack)
+
+def _flat(x, shape, fill=0.0) -> np.ndarray:
+    """``x`` (or ``fill`` where None) broadcast to ``shape``, as a flat writable float copy
+    (numba then compiles one signature)."""
+    x = np.full(shape, fill) if x is None else np.broadcast_to(np.asarray(x, float), shape)
+    return np.array(x, dtype=float, order="C").ravel()
+
+
+def _columns(shape) -> np.ndarray:
+    """The muscle column of every element of an (n, c) array, flat."""
+    return np.array(np.broadcast_to(np.arange(shape[-1]), shape)).ravel()

@@ -41,7 +41,7 @@ import numpy as np
 from paretoexo.core.device import build_device
 from paretoexo.core.solve.compliant import FIBRE_ARRAYS, MIN_RELAXATION, solve_compliant
 from paretoexo.core.solve.kkt import check_optimality_batch, raise_if_not_optimal
-from paretoexo.core.solve.newton import dual_newton, polishable, primal_from_dual
+from paretoexo.core.solve.newton import Dual, dual_newton, polishable, primal_from_dual
 from paretoexo.core.solve.problem import build_problem
 from paretoexo.core.solve.solution import assemble_batch
 from paretoexo.core.tendon import TendonModel
@@ -86,6 +86,30 @@ class Rows:
                    source=np.full(n, -1), iterations=np.zeros(n, int))
 
 
+@dataclass
+class FrameData:
+    """What a row reads of its frame, gathered once per trial and configuration."""
+
+    model: TendonModel
+    l_mt: np.ndarray         # (n, c) the compliant muscles' musculotendon lengths, m
+    v_mt: np.ndarray         # (n, c) their lengthening velocities, m/s
+    ends: np.ndarray         # (4, n, c) the force balance at the bracket's ends
+    arms: np.ndarray         # (n, k, m) moment arms on the problem's coupled coordinates, m
+    moments: np.ndarray      # (n, k) ID moments there, N m
+
+    @classmethod
+    def of(cls, trial, model: TendonModel, prob) -> "FrameData":
+        c = model.compliant
+        l_mt, v_mt = trial.mt_length[:, c], trial.mt_velocity[:, c]
+        return cls(model=model, l_mt=l_mt, v_mt=v_mt, ends=model.end_balances(l_mt, v_mt),
+                   arms=np.ascontiguousarray(trial.moment_arms[:, prob.coupled, :]),
+                   moments=np.ascontiguousarray(trial.moments[:, prob.coupled]))
+
+    @property
+    def n_frames(self) -> int:
+        return len(self.l_mt)
+
+
 def solve_compliant_batch(trial, config, caps_list, opts, rigid_solve) -> list:
     """Solutions (or SolverErrors) of ``trial`` with compliant tendons for every caps of
     ``caps_list`` (module docstring); ``opts`` the full solver options (Newton path, no
@@ -95,7 +119,7 @@ def solve_compliant_batch(trial, config, caps_list, opts, rigid_solve) -> list:
     out: list = [None] * len(devices)
     model = TendonModel.from_trial(trial)
     c = model.compliant
-    if not all(polishable(build_problem(trial, d, opts), opts) for d in devices):
+    if not all_polishable(trial, devices, opts):
         return [_alone(trial, config, caps, opts, rigid_solve) for caps in caps_list]
     try:
         ideal = solve_frames(trial, config, None, opts, rigid_solve, model)
@@ -103,6 +127,7 @@ def solve_compliant_batch(trial, config, caps_list, opts, rigid_solve) -> list:
         return [_alone(trial, config, caps, opts, rigid_solve) for caps in caps_list]
     ideal_device = build_device(trial, config, None)
     prob = build_problem(replace(trial, **ideal.fibres), ideal_device, opts)
+    data = FrameData.of(trial, model, prob)
     lam0 = ideal.reserves[:, prob.coupled] / prob.w_r ** 2
     batched = []
     for i, device in enumerate(devices):
@@ -112,14 +137,27 @@ def solve_compliant_batch(trial, config, caps_list, opts, rigid_solve) -> list:
             batched.append(i)
     if batched:
         rows = binding_rows(ideal, devices, batched, prob, lam0, c)
-        iterate_in_waves(rows, trial, model, prob, opts, devices, batched)
+        iterate_in_waves(rows, data, prob, opts, devices, batched)
         share = (_time.perf_counter() - start) / max(len(batched), 1)
         for p in batched:
             if not (rows.open | rows.failed)[rows.pair == p].any():
-                out[p] = _assemble(trial, ideal.fibres, devices[p], rows, rows.pair == p,
-                                   lam0, c, opts, share)
+                out[p] = _assemble(trial, data, ideal.fibres, prob, devices[p], rows,
+                                   rows.pair == p, lam0, c, opts, share)
     return [_alone(trial, config, caps, opts, rigid_solve) if result is None else result
             for caps, result in zip(caps_list, out)]
+
+
+def all_polishable(trial, devices, opts) -> bool:
+    """Whether the dual Newton iteration applies to every device (:func:`polishable`),
+    one problem built per pattern of free and capped actuators (what it depends on)."""
+    seen = set()
+    for device in devices:
+        key = (tuple(device.caps > 0), tuple(np.isfinite(device.caps)))
+        if key not in seen:
+            seen.add(key)
+            if not polishable(build_problem(trial, device, opts), opts):
+                return False
+    return True
 
 
 def _alone(trial, config, caps, opts, rigid_solve):
@@ -132,27 +170,30 @@ def _alone(trial, config, caps, opts, rigid_solve):
 
 def solve_frames(trial, config, caps, opts, rigid_solve, model: TendonModel | None = None):
     """One cap vector with compliant tendons: every frame a row of :func:`iterate_rows`,
-    started from the rigid-tendon solution and the bundle's fibre states; where a frame does
-    not converge, the sequential scheme of :mod:`.compliant` (which raises the SolverError
-    that names it)."""
+    started from the passive equilibrium (a = 0) and the multipliers of the problem without
+    bounds (a rigid-tendon solve first would cost as much as the first iteration and start
+    it no closer: its multipliers are those of another fibre state); where a frame does not
+    converge, the sequential scheme of :mod:`.compliant` (which raises the SolverError that
+    names it)."""
     start = _time.perf_counter()
     model = TendonModel.from_trial(trial) if model is None else model
     device = build_device(trial, config, caps)
     prob = build_problem(trial, device, opts)
     if not (len(model.compliant) and np.all(device.caps > 0) and polishable(prob, opts)):
         return solve_compliant(trial, config, caps, opts, rigid_solve)
-    rigid = rigid_solve(trial, config, caps, **dict(opts, tendon="rigid"))
     n, c = trial.n_frames, model.compliant
     base = {k: np.asarray(getattr(trial, k), float) for k in FIBRE_ARRAYS}
     rows = Rows.start(np.arange(n), np.zeros(n, int),
                       np.broadcast_to(device.caps[prob.free].astype(float), (n, len(prob.free))),
-                      rigid.activations, base, rigid.reserves[:, prob.coupled] / prob.w_r ** 2, c)
-    iterate_rows(rows, trial, model, prob, opts)
-    rows.residual[:] = equilibrium_residual(rows, trial, model)
+                      np.zeros((n, len(trial.muscles))), base,
+                      Dual(prob).unconstrained_start()[:, 0, :], c)
+    data = FrameData.of(trial, model, prob)
+    iterate_rows(rows, data, prob, opts)
+    rows.residual[:] = equilibrium_residual(rows, data)
     sol = None
     if not (rows.open | rows.failed).any():
-        sol = _assemble(trial, base, device, rows, np.ones(n, bool), rows.lam, c, opts,
-                        _time.perf_counter() - start)
+        sol = _assemble(trial, data, base, prob, device, rows, np.ones(n, bool), rows.lam, c,
+                        opts, _time.perf_counter() - start)
     if sol is None or isinstance(sol, SolverError):
         return solve_compliant(trial, config, caps, opts, rigid_solve)
     return sol
@@ -174,7 +215,7 @@ def binding_rows(ideal, devices, batched, prob, lam0, c) -> Rows:
                       ideal.activations[frame], fibres, lam0[frame], c)
 
 
-def iterate_in_waves(rows: Rows, trial, model, prob, opts, devices, batched) -> None:
+def iterate_in_waves(rows: Rows, data: FrameData, prob, opts, devices, batched) -> None:
     """:func:`iterate_rows` on the cap vectors ``batched`` in waves from the loosest caps to
     the tightest (:func:`paretoexo.core.solve.batch.looseness_levels`), each row started
     from the row of the nearest cap vector already solved at the same frame (where that
@@ -183,6 +224,7 @@ def iterate_in_waves(rows: Rows, trial, model, prob, opts, devices, batched) -> 
 
     caps = np.array([devices[p].caps[prob.free] for p in batched], float)
     levels = looseness_levels(caps)
+    MH = prob.M @ np.linalg.inv(prob.H) if len(prob.H) else prob.M   # u = w_exo^2 lam MH
     solved = np.zeros(len(batched), bool)
     pair_rows = {p: np.flatnonzero(rows.pair == p) for p in batched}
     for level in range(int(levels.max()) + 1):
@@ -192,14 +234,14 @@ def iterate_in_waves(rows: Rows, trial, model, prob, opts, devices, batched) -> 
             nearest = done[np.argmin(cap_distance(caps[wave], caps[done]), axis=1)]
             for j, q in zip(wave, nearest):
                 _start_from(rows, pair_rows[batched[j]], pair_rows[batched[q]],
-                            trial.n_frames)
+                            data.n_frames)
                 for q_loose in done[np.all(caps[done] >= caps[j], axis=1)]:
                     _reuse_looser(rows, pair_rows[batched[j]], pair_rows[batched[q_loose]],
-                                  trial.n_frames, prob, caps[j])
+                                  data.n_frames, MH, prob, caps[j])
         subset = np.isin(rows.pair, [batched[j] for j in wave])
-        iterate_rows(rows, trial, model, prob, opts, subset)
+        iterate_rows(rows, data, prob, opts, subset)
         solved[wave] = True
-    rows.residual[:] = equilibrium_residual(rows, trial, model)
+    rows.residual[:] = equilibrium_residual(rows, data)
 
 
 def _start_from(rows: Rows, mine, theirs, n_frames) -> None:
@@ -215,7 +257,7 @@ def _start_from(rows: Rows, mine, theirs, n_frames) -> None:
         rows.fibres[k][dst] = rows.fibres[k][src]
 
 
-def _reuse_looser(rows: Rows, mine, theirs, n_frames, prob, caps) -> None:
+def _reuse_looser(rows: Rows, mine, theirs, n_frames, MH, prob, caps) -> None:
     """Close the rows ``mine`` whose frame has a converged row of ``theirs`` (a cap vector
     with every cap at least ``caps``) whose device torques lie within ``caps``: the fixed
     point of the looser frame problem is one of the tighter (the argument of fact 1 of the
@@ -228,7 +270,6 @@ def _reuse_looser(rows: Rows, mine, theirs, n_frames, prob, caps) -> None:
     if not have.any():
         return
     src = source[have]
-    MH = prob.M @ np.linalg.inv(prob.H) if len(prob.H) else prob.M
     v = prob.w_exo ** 2 * rows.lam[src] @ MH
     u = np.minimum(np.maximum(v, -rows.caps[src]), rows.caps[src])
     fits = np.all(np.abs(u) <= caps[None], axis=1)
@@ -241,24 +282,23 @@ def _reuse_looser(rows: Rows, mine, theirs, n_frames, prob, caps) -> None:
     rows.source[dst] = np.where(rows.source[src] >= 0, rows.source[src], src)   # the root
 
 
-def row_problem(trial, prob, frames, capacity, passive, opts):
+def row_problem(data: FrameData, prob, frames, capacity, passive, opts):
     """The QP of Eq. 4 at ``frames`` (one row each) with the rows' fibre states:
     A = R Fcap, b = tau_ID - R Fpass on the coupled coordinates (as
     :func:`~paretoexo.core.solve.problem.build_problem` forms them)."""
-    R = trial.moment_arms[frames][:, prob.coupled, :]
-    b = trial.moments[frames][:, prob.coupled]
+    R = data.arms[frames]
+    b = data.moments[frames]
     if opts["passive"]:
-        b = b - np.einsum("nkm,nm->nk", R, passive)
+        b = b - np.matmul(R, passive[:, :, None])[:, :, 0]
     return replace(prob, A=R * capacity[:, None, :], b=b, dt=np.zeros(0))
 
 
-def iterate_rows(rows: Rows, trial, model: TendonModel, prob, opts, subset=None) -> None:
+def iterate_rows(rows: Rows, data: FrameData, prob, opts, subset=None) -> None:
     """The damped fixed point of :mod:`.compliant` on every open row (of ``subset``, a
     mask, where given) at once, until every row's activation change is at most
     ``tendon_tol`` or ``tendon_iterations`` pass."""
     tol, most = float(opts["tendon_tol"]), int(opts["tendon_iterations"])
-    c = model.compliant
-    l_mt, v_mt = trial.mt_length[:, c], trial.mt_velocity[:, c]
+    model, c = data.model, data.model.compliant
     subset = np.ones(len(rows.frame), bool) if subset is None else subset
     x_last, f_last = np.zeros_like(rows.a), np.zeros_like(rows.a)
     history = np.zeros(len(rows.frame), bool)
@@ -268,13 +308,13 @@ def iterate_rows(rows: Rows, trial, model: TendonModel, prob, opts, subset=None)
             break
         t = rows.frame[idx]
         rows.iterations[idx] += 1
-        state = model.solve_equilibrium(rows.a[idx], l_mt[t], v_mt[t], start=rows.w[idx])
+        state = model.solve_equilibrium(rows.a[idx], data.l_mt[t], data.v_mt[t],
+                                        start=rows.w[idx], ends=data.ends[:, t])
         rows.w[idx] = state.fiber_length * state.cos_alpha
+        cells = np.ix_(idx, c)
         for k in FIBRE_ARRAYS:
-            values = rows.fibres[k][idx]
-            values[:, c] = getattr(state, k)
-            rows.fibres[k][idx] = values
-        sub = row_problem(trial, prob, t, rows.fibres["force_capacity"][idx],
+            rows.fibres[k][cells] = getattr(state, k)
+        sub = row_problem(data, prob, t, rows.fibres["force_capacity"][idx],
                           rows.fibres["passive_force"][idx], opts)
         lam, converged, _ = dual_newton(sub, rows.lam[idx], frame_caps=rows.caps[idx])
         a_qp = primal_from_dual(sub, lam)[0]           # a does not depend on the caps
@@ -308,17 +348,17 @@ def anderson_step(x, f, x_last, f_last) -> np.ndarray:
     return f - gamma[:, None] * (dx + df)
 
 
-def equilibrium_residual(rows: Rows, trial, model: TendonModel) -> np.ndarray:
+def equilibrium_residual(rows: Rows, data: FrameData) -> np.ndarray:
     """(R,) the largest |a Fcap + Fpass - F0 f_T(a)| / F0 over each row's compliant muscles
     at the QP's activations a (the check of one compliant solve; 0 where the fibre is at its
     minimum length or the tendon slack)."""
-    c = model.compliant
+    model, c = data.model, data.model.compliant
     out = np.zeros(len(rows.frame))
     own = np.flatnonzero(rows.source < 0)       # a reused row's residual is its source's
     t = rows.frame[own]
     a = rows.a_qp[own][:, c]
-    check = model.solve_equilibrium(a, trial.mt_length[t][:, c], trial.mt_velocity[t][:, c],
-                                    start=rows.w[own])
+    check = model.solve_equilibrium(a, data.l_mt[t], data.v_mt[t], start=rows.w[own],
+                                    ends=data.ends[:, t])
     force = a * rows.fibres["force_capacity"][own][:, c] \
         + rows.fibres["passive_force"][own][:, c]
     residual = np.abs(force - check.tendon_force) / model.max_isometric_force
@@ -329,17 +369,29 @@ def equilibrium_residual(rows: Rows, trial, model: TendonModel) -> np.ndarray:
     return out
 
 
-def _assemble(trial, base, device, rows: Rows, mine, lam0, c, opts, share):
+def _with_rows(data: FrameData, base_prob, current, frames, device, opts):
+    """``base_prob`` (the problem of the same configuration with every actuator free) with
+    the device's caps and, at ``frames``, the fibre states of ``current``: what
+    :func:`~paretoexo.core.solve.problem.build_problem` gives on ``current``, without
+    forming the other frames again."""
+    sub = row_problem(data, base_prob, frames, current.force_capacity[frames],
+                      current.passive_force[frames], opts)
+    A, b = base_prob.A.copy(), base_prob.b.copy()
+    A[frames], b[frames] = sub.A, sub.b
+    return replace(base_prob, A=A, b=b, caps=device.caps[base_prob.free].astype(float))
+
+
+def _assemble(trial, data, base, base_prob, device, rows: Rows, mine, lam0, c, opts, share):
     """The Solution of one cap vector: the fibre states ``base`` and multipliers ``lam0``
-    (the ideal's) where no cap binds, its rows' elsewhere; the optimality check of one
-    solve, and the equilibrium check at the returned activations (None where that fails:
+    (the ideal's; ``base_prob`` the problem at ``base``) where no cap binds, its rows'
+    elsewhere; the optimality check of one solve, and the equilibrium check at the returned activations (None where that fails:
     then solved on its own; the SolverError of the optimality check)."""
     frames = rows.frame[mine]
     fibres = {k: np.asarray(base[k], float).copy() for k in FIBRE_ARRAYS}
     for k in FIBRE_ARRAYS:
         fibres[k][frames] = rows.fibres[k][mine]
     current = replace(trial, **fibres)
-    prob = build_problem(current, device, opts)
+    prob = _with_rows(data, base_prob, current, frames, device, opts)
     lam = np.array(lam0, float)
     lam[frames] = rows.lam[mine]
     caps = device.caps[prob.free][None].astype(float)

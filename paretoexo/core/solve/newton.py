@@ -91,16 +91,14 @@ class Dual:
         a = np.minimum(np.maximum(z, 0.0), 1.0)        # clip(z, 0, 1), faster than np.clip
         return z, v, a, np.minimum(np.maximum(v, -self.caps), self.caps)
 
-    def residual(self, lam):
-        _, _, a, u = self.primal(lam)
-        return np.matmul(a, self.AT) + u @ self.M.T + self.w2 * lam - self.b
-
-    def value(self, lam):
+    def value_and_residual(self, lam):
+        """g(lambda) and G(lambda) (class docstring), from one evaluation of the minimisers."""
         z, _, a, u = self.primal(lam)
         y = lam @ self.M
-        return (2 * np.sum(lam * self.b, -1) - np.sum(self.w2 * lam ** 2, -1)
-                + np.sum(a * a - 2 * a * z, -1)
-                + np.sum((u @ self.H) * u, -1) / self.we2 - 2 * np.sum(u * y, -1))
+        value = (2 * np.sum(lam * self.b, -1) - np.sum(self.w2 * lam ** 2, -1)
+                 + np.sum(a * a - 2 * a * z, -1)
+                 + np.sum((u @ self.H) * u, -1) / self.we2 - 2 * np.sum(u * y, -1))
+        return value, np.matmul(a, self.AT) + u @ self.M.T + self.w2 * lam - self.b
 
     def outer_products(self):
         """Q_t[i, (k, j)] = A_tki A_tji (n x m x k^2): then A_t D A_t' = D Q_t is one matrix
@@ -158,8 +156,7 @@ def dual_newton(prob: Problem, lam, iterations: int = 200, tol: float = 1e-10, c
     dual = Dual(prob, caps, frame_caps)
     lam = lam[:, None, :] if single else lam
     scale = tol * max(1.0, float(np.max(np.abs(prob.b), initial=0.0)))
-    G = dual.residual(lam)
-    g = dual.value(lam)
+    g, G = dual.value_and_residual(lam)
     stalled = np.zeros(G.shape[:2], bool)
     done = 0
     for done in range(1, iterations + 1):
@@ -169,12 +166,12 @@ def dual_newton(prob: Problem, lam, iterations: int = 200, tol: float = 1e-10, c
         # the rectangle of frames and cap vectors that still iterate; the rest stay as they are
         frames, pairs = np.flatnonzero(todo.any(axis=1)), np.flatnonzero(todo.any(axis=0))
         box = np.ix_(frames, pairs)
-        sub = dual.restrict(frames, pairs) if todo.size > 1 else dual
+        whole = len(frames) == todo.shape[0] and len(pairs) == todo.shape[1]
+        sub = dual if whole else dual.restrict(frames, pairs)
         lam_box, G_box, g_box, todo_box = lam[box], G[box], g[box], todo[box]
-        lam_box, g_box, accepted = newton_step(sub, lam_box, G_box, g_box, todo_box)
-        lam[box], g[box] = lam_box, g_box
+        lam_box, g_box, G_box, accepted = newton_step(sub, lam_box, G_box, g_box, todo_box)
+        lam[box], g[box], G[box] = lam_box, g_box, G_box
         stalled[box] |= ~accepted
-        G[box] = sub.residual(lam_box)
     converged = np.max(np.abs(G), axis=-1) <= scale
     if single:
         return lam[:, 0, :], converged[:, 0], done
@@ -184,7 +181,7 @@ def dual_newton(prob: Problem, lam, iterations: int = 200, tol: float = 1e-10, c
 def newton_step(dual: Dual, lam, G, g, todo):
     """One semismooth Newton step on the frame problems ``todo``: the direction -J^-1 G,
     then Armijo backtracking (at most 30 halvings) on the dual value g per frame problem.
-    Returns the new lambda, g and the flags of the frame problems that took a step (or
+    Returns the new lambda, g, G and the flags of the frame problems that took a step (or
     had none to take)."""
     step = np.zeros_like(lam)
     step[todo] = -np.linalg.solve(dual.jacobian(lam)[todo], G[todo][..., None])[..., 0]
@@ -193,15 +190,16 @@ def newton_step(dual: Dual, lam, G, g, todo):
     accepted = ~todo
     for _ in range(30):
         cand = lam + t[..., None] * step
-        g_cand = dual.value(cand)
+        g_cand, G_cand = dual.value_and_residual(cand)
         ok = ~accepted & (g_cand >= g + 1e-4 * t * slope - 1e-13 * np.abs(g))
         lam = np.where(ok[..., None], cand, lam)
         g = np.where(ok, g_cand, g)
+        G = np.where(ok[..., None], G_cand, G)
         accepted |= ok
         if accepted.all():
             break
         t = np.where(accepted, t, 0.5 * t)
-    return lam, g, accepted
+    return lam, g, G, accepted
 
 
 def primal_from_dual(prob: Problem, lam, caps=None):
