@@ -77,6 +77,27 @@ def run_batched(trial, caps=CAPS, **options):
     return len(out)
 
 
+def compliant_vs_rigid(trial, repeats: int = 5) -> str:
+    """Compliant against rigid tendons, one capped solve (bi Dc) and the batched sweep,
+    each pair run back to back ``repeats`` times (best of each: the host's load varies
+    between runs more than between the two of a pair)."""
+    caps = {"hip": 40.0, "knee": 50.0}
+    solve(trial, "bi", caps, tendon="model")                  # warm-up (numba)
+    run_batched(trial, tendon="model")
+    best = {key: np.inf for key in ("one", "one_c", "sweep", "sweep_c")}
+    for _ in range(repeats):
+        for key, fn, options in (("one", solve, {}), ("one_c", solve, {"tendon": "model"})):
+            best[key] = min(best[key], timed(fn, trial, "bi", caps, **options)[1])
+        for key, options in (("sweep", {}), ("sweep_c", {"tendon": "model"})):
+            best[key] = min(best[key], timed(run_batched, trial, **options)[1])
+    return (f"one capped solve (bi Dc), compliant tendons: {best['one_c']:7.3f} s  "
+            f"({best['one_c'] / best['one']:.1f}x the rigid solve, {best['one']:.3f} s; "
+            f"best of {repeats} pairs)\n"
+            f"53-solve sweep batched, compliant tendons: {best['sweep_c']:7.3f} s  "
+            f"({best['sweep_c'] / best['sweep']:.1f}x the rigid batched sweep, "
+            f"{best['sweep']:.3f} s; best of {repeats} pairs; goal <= 3x)")
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     default = [REPO / "subjects" / "subject11" / "rajagopal2016_walk_r1.npz"]
@@ -121,12 +142,7 @@ def main(argv=None) -> int:
     print(f"{n_batch}-solve sweep batched:   {t_batch:7.3f} s  ({t_sweep / t_batch:.1f}x the "
           f"one-at-a-time sweep; goal <= 0.3 s)")
     if trial.has_tendon_curves:
-        _, t_cap_c = timed(solve, trial, "bi", {"hip": 40.0, "knee": 50.0}, tendon="model")
-        print(f"one capped solve (bi Dc), compliant tendons: {t_cap_c:7.3f} s  "
-              f"({t_cap_c / t_cap:.1f}x the rigid solve)")
-        _, t_batch_c = timed(run_batched, trial, tendon="model")
-        print(f"{n_batch}-solve sweep batched, compliant tendons: {t_batch_c:7.3f} s  "
-              f"({t_batch_c / t_batch:.1f}x the rigid batched sweep; goal <= 3x)")
+        print(compliant_vs_rigid(trial))
     fine = tuple(float(c) for c in np.linspace(30.0, 70.0, 21))
     n_fine, t_fine = timed(run_batched, trial, fine)
     print(f"21 x 21 grid batched ({n_fine} solves): {t_fine:7.3f} s  "
