@@ -227,6 +227,31 @@ def test_compliant_solution_is_in_equilibrium(trial):
     assert np.max(np.abs(sol.residual)) < 1e-6
 
 
+def test_compliant_prescribed_torque(trial):
+    """With compliant tendons a prescribed device torque is the device's: the ideal
+    device's own torque, prescribed, gives its muscles back (with u fixed at the optimum the
+    rest of the optimum is optimal too, and so is its fibre state), and a zero torque gives
+    the unassisted muscles; the sequential scheme agrees with the rows' one."""
+    from functools import partial
+
+    from paretoexo.core.solve import DEFAULTS, solve
+    from paretoexo.core.solve.compliant import solve_compliant
+
+    ideal = solve(trial, "bi", None, tendon="model")
+    given = solve(trial, "bi", device_torque=ideal.device_torques, tendon="model")
+    assert given.solver["device_torque"] == "prescribed"
+    np.testing.assert_allclose(given.activations, ideal.activations, rtol=0, atol=1e-5)
+    np.testing.assert_allclose(given.device_torques, ideal.device_torques, rtol=0, atol=1e-12)
+    zero = np.zeros_like(ideal.device_torques)
+    unassisted = solve(trial, "none", tendon="model")
+    rows = solve(trial, "bi", device_torque=zero, tendon="model")
+    np.testing.assert_allclose(rows.activations, unassisted.activations, rtol=0, atol=1e-5)
+    opts = dict(DEFAULTS, tendon="model")
+    sequential = solve_compliant(trial, "bi", None, opts, partial(solve, device_torque=zero),
+                                 device_torque=zero)
+    np.testing.assert_allclose(sequential.activations, rows.activations, rtol=0, atol=1e-5)
+
+
 def test_energetics_use_the_solution_fibres(trial):
     """metabolic_rate of a compliant solution reads its fibre states: equal to metabolics()
     on a trial carrying those states, different from the rigid-tendon states."""

@@ -84,12 +84,12 @@ def solve(trial, config: str = "none", caps=None, device_torque=None, **options)
                          "torque is not bounded by caps (leave caps None)")
     if opts["tendon"] == "model":   # compliant tendons: the sequential scheme of .compliant
         rigid_solve = partial(solve, device_torque=device_torque)
-        if (device_torque is None and opts["path"] == "newton"
-                and not opts["activation_dynamics"]):    # its rows at once: .compliant_batch
-            from paretoexo.core.solve.compliant_batch import solve_frames
-            return solve_frames(trial, config, caps, opts, rigid_solve)
+        if opts["path"] == "newton" and not opts["activation_dynamics"]:
+            from paretoexo.core.solve.compliant_batch import solve_frames   # rows at once
+            return solve_frames(trial, config, caps, opts, rigid_solve,
+                                device_torque=device_torque)
         from paretoexo.core.solve.compliant import solve_compliant
-        return solve_compliant(trial, config, caps, opts, rigid_solve)
+        return solve_compliant(trial, config, caps, opts, rigid_solve, device_torque)
     device = build_device(trial, config, caps)
     given = (None if device_torque is None
              else prescribed_torques(trial, device, device_torque))

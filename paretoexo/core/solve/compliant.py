@@ -55,7 +55,7 @@ import numpy as np
 
 from paretoexo.core.device import build_device
 from paretoexo.core.solve.newton import dual_newton, polishable, primal_from_dual
-from paretoexo.core.solve.problem import build_problem
+from paretoexo.core.solve.problem import build_problem, prescribed_torques
 from paretoexo.core.tendon import TendonModel
 from paretoexo.errors import SolverError
 
@@ -66,10 +66,11 @@ FIBRE_ARRAYS = ("fiber_length", "fiber_velocity", "pennation", "fl_active", "fv"
 MIN_RELAXATION = 0.125
 
 
-def solve_compliant(trial, config, caps, opts, rigid_solve):
+def solve_compliant(trial, config, caps, opts, rigid_solve, device_torque=None):
     """The solution of ``trial`` with compliant tendons by the sequential scheme of the
-    module docstring; ``rigid_solve`` is :func:`paretoexo.core.solve.solve`, called with
-    ``tendon="rigid"`` on the trial with the current fibre states."""
+    module docstring; ``rigid_solve`` is :func:`paretoexo.core.solve.solve` (with the
+    prescribed ``device_torque``, if any, bound), called with ``tendon="rigid"`` on the
+    trial with the current fibre states."""
     start = _time.perf_counter()
     model = TendonModel.from_trial(trial)
     rigid = dict(opts, tendon="rigid")
@@ -82,7 +83,7 @@ def solve_compliant(trial, config, caps, opts, rigid_solve):
     tol, most = float(opts["tendon_tol"]), int(opts["tendon_iterations"])
     l_mt, v_mt = trial.mt_length[:, c], trial.mt_velocity[:, c]
     a = sol.activations[:, c].copy()
-    warm = WarmQP(trial, config, caps, opts, sol)
+    warm = WarmQP(trial, config, caps, opts, sol, device_torque)
     relax, previous, w = 1.0, np.inf, None
     for done in range(1, most + 1):
         state = model.solve_equilibrium(a, l_mt, v_mt, start=w)
@@ -128,17 +129,19 @@ class WarmQP:
     (:func:`~paretoexo.core.solve.newton.polishable`) or does not converge,
     :meth:`activations` returns None and the caller solves in full."""
 
-    def __init__(self, trial, config, caps, opts, sol):
+    def __init__(self, trial, config, caps, opts, sol, device_torque=None):
         self.device = build_device(trial, config, caps)
         self.opts = opts
-        prob = build_problem(trial, self.device, opts)
+        self.given = (None if device_torque is None
+                      else prescribed_torques(trial, self.device, device_torque))
+        prob = build_problem(trial, self.device, opts, prescribed=self.given)
         self.usable = opts["path"] == "newton" and polishable(prob, opts)
         self.lam = sol.reserves[:, prob.coupled] / prob.w_r ** 2 if self.usable else None
 
     def activations(self, trial):
         if not self.usable:
             return None
-        prob = build_problem(trial, self.device, self.opts)
+        prob = build_problem(trial, self.device, self.opts, prescribed=self.given)
         lam, converged, _ = dual_newton(prob, self.lam.copy())
         if not converged.all():
             return None

@@ -42,7 +42,7 @@ from paretoexo.core.device import build_device
 from paretoexo.core.solve.compliant import FIBRE_ARRAYS, MIN_RELAXATION, solve_compliant
 from paretoexo.core.solve.kkt import check_optimality_batch, raise_if_not_optimal
 from paretoexo.core.solve.newton import Dual, dual_newton, polishable, primal_from_dual
-from paretoexo.core.solve.problem import build_problem
+from paretoexo.core.solve.problem import build_problem, prescribed_torques
 from paretoexo.core.solve.solution import assemble_batch
 from paretoexo.core.tendon import TendonModel
 from paretoexo.errors import SolverError
@@ -98,12 +98,18 @@ class FrameData:
     moments: np.ndarray      # (n, k) ID moments there, N m
 
     @classmethod
-    def of(cls, trial, model: TendonModel, prob) -> "FrameData":
+    def of(cls, trial, model: TendonModel, prob, device=None) -> "FrameData":
+        """``device``: the device whose prescribed torque (``prob.prescribed``) the moments
+        carry, tau_ID - M u_given as :func:`~paretoexo.core.solve.problem.build_problem`
+        forms them."""
         c = model.compliant
         l_mt, v_mt = trial.mt_length[:, c], trial.mt_velocity[:, c]
+        moments = trial.moments[:, prob.coupled]
+        if prob.prescribed is not None:
+            moments = moments - device.joint_torques(prob.prescribed)[:, prob.coupled]
         return cls(model=model, l_mt=l_mt, v_mt=v_mt, ends=model.end_balances(l_mt, v_mt),
                    arms=np.ascontiguousarray(trial.moment_arms[:, prob.coupled, :]),
-                   moments=np.ascontiguousarray(trial.moments[:, prob.coupled]))
+                   moments=np.ascontiguousarray(moments))
 
     @property
     def n_frames(self) -> int:
@@ -168,26 +174,30 @@ def _alone(trial, config, caps, opts, rigid_solve):
         return exc
 
 
-def solve_frames(trial, config, caps, opts, rigid_solve, model: TendonModel | None = None):
+def solve_frames(trial, config, caps, opts, rigid_solve, model: TendonModel | None = None,
+                 device_torque=None):
     """One cap vector with compliant tendons: every frame a row of :func:`iterate_rows`,
     started from the passive equilibrium (a = 0) and the multipliers of the problem without
     bounds (a rigid-tendon solve first would cost as much as the first iteration and start
     it no closer: its multipliers are those of another fibre state); where a frame does not
     converge, the sequential scheme of :mod:`.compliant` (which raises the SolverError that
-    names it)."""
+    names it). ``device_torque``: a prescribed device torque
+    (:func:`~paretoexo.core.solve.problem.prescribed_torques`)."""
     start = _time.perf_counter()
     model = TendonModel.from_trial(trial) if model is None else model
     device = build_device(trial, config, caps)
-    prob = build_problem(trial, device, opts)
+    given = (None if device_torque is None
+             else prescribed_torques(trial, device, device_torque))
+    prob = build_problem(trial, device, opts, prescribed=given)
     if not (len(model.compliant) and np.all(device.caps > 0) and polishable(prob, opts)):
-        return solve_compliant(trial, config, caps, opts, rigid_solve)
+        return solve_compliant(trial, config, caps, opts, rigid_solve, device_torque)
     n, c = trial.n_frames, model.compliant
     base = {k: np.asarray(getattr(trial, k), float) for k in FIBRE_ARRAYS}
     rows = Rows.start(np.arange(n), np.zeros(n, int),
                       np.broadcast_to(device.caps[prob.free].astype(float), (n, len(prob.free))),
                       np.zeros((n, len(trial.muscles))), base,
                       Dual(prob).unconstrained_start()[:, 0, :], c)
-    data = FrameData.of(trial, model, prob)
+    data = FrameData.of(trial, model, prob, device)
     iterate_rows(rows, data, prob, opts)
     rows.residual[:] = equilibrium_residual(rows, data)
     sol = None
@@ -195,7 +205,7 @@ def solve_frames(trial, config, caps, opts, rigid_solve, model: TendonModel | No
         sol = _assemble(trial, data, base, prob, device, rows, np.ones(n, bool), rows.lam, c,
                         opts, _time.perf_counter() - start)
     if sol is None or isinstance(sol, SolverError):
-        return solve_compliant(trial, config, caps, opts, rigid_solve)
+        return solve_compliant(trial, config, caps, opts, rigid_solve, device_torque)
     return sol
 
 
@@ -400,7 +410,8 @@ def _assemble(trial, data, base, base_prob, device, rows: Rows, mine, lam0, c, o
     residual = rows.residual[mine]
     tol = float(opts["tendon_tol"])
     info = {"path": "newton", "status": "Solved", "iterations": None, "solve_time": share,
-            "setup_time": 0.0, "wall_time": share, "kkt": kkt, "device_torque": "solved",
+            "setup_time": 0.0, "wall_time": share, "kkt": kkt,
+            "device_torque": "solved" if prob.prescribed is None else "prescribed",
             "tendon": {"compliant_muscles": int(len(c)), "batched": True,
                        "iterations": int(rows.iterations[mine].max(initial=0)),
                        "solved_frames": int(len(frames)),
