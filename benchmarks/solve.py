@@ -45,6 +45,11 @@ def sweep_cases():
     return cases
 
 
+#: Every figure but the compliant-tendon lines is of the rigid-tendon QP (as OpenSim's
+#: StaticOptimization, which it is compared with).
+RIGID = {"tendon": "rigid"}
+
+
 def timed(fn, *args, **kwargs):
     start = time.perf_counter()
     out = fn(*args, **kwargs)
@@ -56,7 +61,7 @@ def run_sweep(trial, path="newton"):
     stats = {"clarabel_setup": 0.0, "clarabel_solve": 0.0, "solve_calls": 0.0}
     sols = []
     for config, caps in sweep_cases():
-        sol, wall = timed(solve, trial, config, caps, path=path)
+        sol, wall = timed(solve, trial, config, caps, path=path, tendon="rigid")
         stats["clarabel_setup"] += sol.solver.get("setup_time", 0.0)
         stats["clarabel_solve"] += sol.solver.get("solve_time", 0.0)
         stats["solve_calls"] += wall
@@ -64,13 +69,13 @@ def run_sweep(trial, path="newton"):
     return sols, stats
 
 
-def run_batched(trial, caps=CAPS, **options):
+def run_batched(trial, caps=CAPS, tendon="rigid", **options):
     """The sweep of ``caps`` x ``caps`` per configuration, one batched call each (solver
     ``options``, e.g. tendon="model"); returns the number of solves."""
     grid = [None] + [{"hip": h, "knee": k} for h in caps for k in caps]
-    out = solve_batch(trial, "none", [None], **options)
+    out = solve_batch(trial, "none", [None], tendon=tendon, **options)
     for config in ("mono", "bi"):
-        out += solve_batch(trial, config, grid, **options)
+        out += solve_batch(trial, config, grid, tendon=tendon, **options)
     failed = [o for o in out if isinstance(o, Exception)]
     if failed:
         raise failed[0]
@@ -86,9 +91,10 @@ def compliant_vs_rigid(trial, repeats: int = 5) -> str:
     run_batched(trial, tendon="model")
     best = {key: np.inf for key in ("one", "one_c", "sweep", "sweep_c")}
     for _ in range(repeats):
-        for key, fn, options in (("one", solve, {}), ("one_c", solve, {"tendon": "model"})):
+        for key, fn, options in (("one", solve, {"tendon": "rigid"}),
+                                 ("one_c", solve, {"tendon": "model"})):
             best[key] = min(best[key], timed(fn, trial, "bi", caps, **options)[1])
-        for key, options in (("sweep", {}), ("sweep_c", {"tendon": "model"})):
+        for key, options in (("sweep", {"tendon": "rigid"}), ("sweep_c", {"tendon": "model"})):
             best[key] = min(best[key], timed(run_batched, trial, **options)[1])
     return (f"one capped solve (bi Dc), compliant tendons: {best['one_c']:7.3f} s  "
             f"({best['one_c'] / best['one']:.1f}x the rigid solve, {best['one']:.3f} s; "
@@ -119,9 +125,9 @@ def main(argv=None) -> int:
     shown = shown.relative_to(REPO) if shown.is_relative_to(REPO) else shown
     print(f"{shown}: {trial.n_frames} frames, {len(trial.muscles)} muscles, "
           f"{len(trial.coordinates)} coordinates")
-    solve(trial, "none")                                   # warm-up (imports)
-    unassisted, t_none = timed(solve, trial, "none")
-    capped, t_cap = timed(solve, trial, "bi", {"hip": 40, "knee": 50})
+    solve(trial, "none", **RIGID)                          # warm-up (imports)
+    unassisted, t_none = timed(solve, trial, "none", **RIGID)
+    capped, t_cap = timed(solve, trial, "bi", {"hip": 40, "knee": 50}, **RIGID)
     print(f"unassisted solve (newton): {t_none:7.3f} s  ({unassisted.solver['iterations']} "
           f"Newton iterations over {trial.n_frames} frames at once)")
     print(f"one capped solve (bi Dc):  {t_cap:7.3f} s  ({capped.solver['iterations']} iterations)")
@@ -129,11 +135,11 @@ def main(argv=None) -> int:
     _, t_check = timed(lambda: [validate_solver_options(DEFAULTS) for _ in range(checks)])
     print(f"option validation (every option, paretoexo.options): {1e6 * t_check / checks:7.1f} us "
           f"per solve() call")
-    stacked, t_stacked = timed(solve, trial, "none", path="clarabel")
+    stacked, t_stacked = timed(solve, trial, "none", path="clarabel", **RIGID)
     print(f"unassisted, stacked Clarabel QP: {t_stacked:7.3f} s  ({stacked.solver['variables']} "
           f"variables, {stacked.solver['constraints']} constraint rows, "
           f"{stacked.solver['iterations']} IPM iterations)")
-    ref, t_ref = timed(solve, trial, "none", path="cvxpy")
+    ref, t_ref = timed(solve, trial, "none", path="cvxpy", **RIGID)
     print(f"unassisted, reference cvxpy path: {t_ref:7.3f} s  (per-frame DPP)")
     (sols, stats), t_sweep = timed(run_sweep, trial)
     print(f"53-solve sweep (newton):   {t_sweep:7.3f} s")
@@ -162,7 +168,7 @@ def main(argv=None) -> int:
 
         with tempfile.TemporaryDirectory() as tmp:
             so = run_opensim_so(trial, tmp)
-        rms = np.sqrt(np.mean((solve(trial, "none", passive=False).activations
+        rms = np.sqrt(np.mean((solve(trial, "none", passive=False, **RIGID).activations
                                - so["activations"]) ** 2, axis=0))
         print(f"OpenSim StaticOptimization: {so['wall_time']:7.3f} s  (AnalyzeTool.run, "
               f"{so['frames']} frames; activation RMS vs ours, passive off: median "

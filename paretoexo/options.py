@@ -152,10 +152,11 @@ SOLVER_SCHEMA: dict[str, Option] = {
                       high=1.0, low_open=True, high_open=True, usual=(0.0, 1e-2),
                       odd="above 1e-2 the optimality check no longer catches failed solves"),
     "verbose": Option("bool", meaning="print Clarabel's progress", default=False),
-    # Tendons (paretoexo.core.solve.compliant): "rigid" uses the bundle's rigid-tendon fibre
-    # states; "model" gives every muscle whose model has a compliant tendon its fibre length
-    # from the tendon-fibre force balance at the solved activation.
-    "tendon": Option("choice", meaning="tendon model", default="rigid",
+    # Tendons (paretoexo.core.solve.compliant): "model" gives every muscle whose model has a
+    # compliant tendon its fibre length from the tendon-fibre force balance at the solved
+    # activation (rigid tendons where the bundle carries no Millard2012 tendon curves, said in
+    # the solution); "rigid" uses the bundle's rigid-tendon fibre states for every muscle.
+    "tendon": Option("choice", meaning="tendon model", default="model",
                      choices=("rigid", "model")),
     # The sequential scheme stops when no activation changes by more than this and no
     # normalised fibre velocity by more than this (v / (l_opt v_max)); the equilibrium

@@ -50,8 +50,9 @@ def test_prescribed_zero_torque_is_the_unassisted_solve(gait10, config):
 
 @pytest.mark.parametrize("config", ["mono", "bi"])
 def test_prescribing_the_ideal_torque_reproduces_the_ideal_solve(gait10, config):
-    ideal = solve(gait10, config)
-    given = solve(gait10, config, device_torque=ideal.device_torques)
+    # to the Newton tolerance with rigid tendons (compliant: tests/test_tendon.py, to theirs)
+    ideal = solve(gait10, config, tendon="rigid")
+    given = solve(gait10, config, device_torque=ideal.device_torques, tendon="rigid")
     assert np.max(np.abs(given.activations - ideal.activations)) < NEWTON_TOL
     assert np.max(np.abs(given.muscle_forces - ideal.muscle_forces)) < NEWTON_TOL * 1e4
     np.testing.assert_array_equal(given.device_torques, ideal.device_torques)
@@ -61,10 +62,10 @@ def test_prescribing_the_ideal_torque_reproduces_the_ideal_solve(gait10, config)
 def test_joint_space_torque_equals_its_actuator_space_torque(gait10):
     """Named joint-space columns become the actuator torques that apply them (bi: through
     the parallelogram map, M_a^-1)."""
-    ideal = solve(gait10, "bi")
+    ideal = solve(gait10, "bi", tendon="rigid")
     names = ["hip_flexion_r", "knee_angle_r", "hip_flexion_l", "knee_angle_l"]
     joint = {c: ideal.device_joint_torques[:, gait10.coordinate_index(c)] for c in names}
-    given = solve(gait10, "bi", device_torque=joint)
+    given = solve(gait10, "bi", device_torque=joint, tendon="rigid")
     assert np.max(np.abs(given.device_torques - ideal.device_torques)) < 1e-9
     assert np.max(np.abs(given.activations - ideal.activations)) < NEWTON_TOL
 

@@ -43,7 +43,8 @@ BUNDLES = sorted(subjects_dir().glob("*/*.npz"))
 @pytest.mark.parametrize("path", BUNDLES, ids=[f"{p.parent.name}/{p.stem}" for p in BUNDLES])
 def test_batched_equals_one_at_a_time_on_every_bundle(path):
     trial = Trial.load(path)
-    options = {"passive": False} if "gait2392" in path.name else {}   # see test_solve.py
+    # the rigid batch (compliant tendons: tests/test_tendon.py); gait2392: see test_solve.py
+    options = {"passive": False, "tendon": "rigid"} if "gait2392" in path.name else {"tendon": "rigid"}
     for config in ("mono", "bi"):
         batch = solve_batch(trial, config, CAPS, **options)
         assert len(batch) == len(CAPS)

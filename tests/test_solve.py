@@ -319,9 +319,11 @@ def _bundles(pattern):
 # gait2392 bundles: their rigid-tendon passive forces are far beyond what the model's
 # muscles can balance (rect_fem fibre at 1.85 optimal lengths, 330 N m passive hip
 # moment), so the default solution lives on reserves; compared here without passive force.
-BUNDLE_CASES = [(p, {}) for p in _bundles("gait10dof18musc_*.npz")] \
-    + [(p, {"passive": False}) for p in _bundles("gait2392_*_r1.npz")] \
-    + [(p, {}) for p in _bundles("rajagopal*_r1.npz")]
+# The rigid-tendon QP's own identities (compliant tendons: tests/test_tendon.py).
+RIGID = {"tendon": "rigid"}
+BUNDLE_CASES = [(p, RIGID) for p in _bundles("gait10dof18musc_*.npz")] \
+    + [(p, {"passive": False, **RIGID}) for p in _bundles("gait2392_*_r1.npz")] \
+    + [(p, RIGID) for p in _bundles("rajagopal*_r1.npz")]
 
 
 @pytest.mark.slow
@@ -345,18 +347,19 @@ def test_solver_paths_agree_on_bundles(path, options):
 @pytest.mark.parametrize("path", _bundles("gait10dof18musc_*_r1.npz") + _bundles("rajagopal*_r1.npz"))
 def test_device_acts_on_bundle(path):
     trial = Trial.load(path)
-    none = solve(trial, "none")
+    none = solve(trial, "none", **RIGID)
     if "gait10dof" in path.name:
         assert not none.leans_on_reserves
     for config in ("mono", "bi"):
-        zero = solve(trial, config, {"hip": 0, "knee": 0})
+        zero = solve(trial, config, {"hip": 0, "knee": 0}, **RIGID)
         assert np.max(np.abs(zero.activations - none.activations)) < 1e-7
-        ideal = solve(trial, config)
+        ideal = solve(trial, config, **RIGID)
         assert ideal.objective_terms["muscles"].sum() < none.objective_terms["muscles"].sum()
-        values = [solve(trial, config, {"hip": c, "knee": c}).objective for c in (10, 30, 60)]
+        values = [solve(trial, config, {"hip": c, "knee": c}, **RIGID).objective
+                  for c in (10, 30, 60)]
         assert none.objective >= values[0] >= values[1] >= values[2] >= ideal.objective
-    mono = solve(trial, "mono", device_cost="joint")
-    bi = solve(trial, "bi", device_cost="joint")
+    mono = solve(trial, "mono", device_cost="joint", **RIGID)
+    bi = solve(trial, "bi", device_cost="joint", **RIGID)
     assert np.max(np.abs(mono.activations - bi.activations)) < 1e-5
     assert np.max(np.abs(mono.device_joint_torques - bi.device_joint_torques)) < 1e-5
 

@@ -196,14 +196,23 @@ def trial(arrays):
     return replace(base, **arrays)
 
 
-def test_old_bundle_raises_clear_error():
-    from paretoexo.core.solve import solve
+def test_bundle_without_tendon_curves_is_solved_rigid_and_says_so():
+    """tendon = "model" (the default) on a bundle without the model's tendon curves: the
+    rigid-tendon solution, recorded as such; the equilibrium itself refuses the bundle with
+    an error naming it and the missing array."""
+    from paretoexo.core.solve import solve, solve_batch
     from paretoexo.io.trial import TENDON_ARRAYS, Trial
 
     base = Trial.load(BUNDLE)
     old = replace(base, **{k: None for k in TENDON_ARRAYS})
+    rigid = solve(base, "bi", {"hip": 40.0, "knee": 50.0}, tendon="rigid")
+    for sol in (solve(old, "bi", {"hip": 40.0, "knee": 50.0}),
+                solve_batch(old, "bi", [{"hip": 40.0, "knee": 50.0}])[0]):
+        assert np.array_equal(sol.activations, rigid.activations)
+        assert sol.solver["tendon"]["compliant_muscles"] == 0
+        assert "rigid" in sol.solver["tendon"]["model"]
     with pytest.raises(InputError, match="re-prepare"):
-        solve(old, "none", tendon="model")
+        TendonModel.from_trial(old)
 
 
 def test_compliant_solution_is_in_equilibrium(trial):

@@ -204,7 +204,7 @@ def section_b(paths):
         try:
             from paretoexo.core.solve import solve
 
-            sol = solve(trial)
+            sol = solve(trial, tendon="rigid")      # the bundle's states, as the probe's
             results.append(compare_bundle(trial, "static optimisation (u = a)",
                                           sol.activations))
         except ImportError as exc:

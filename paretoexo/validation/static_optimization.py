@@ -244,10 +244,10 @@ def compare(trial: Trial, workdir, opensim_result=None, **so_options) -> dict:
     same = dataclasses.replace(trial, force_capacity=capacity, moment_arms=arms,
                                source=trial.source + " [SO capacity, OpenSim moment arms]")
     start = time.perf_counter()
-    like = solve(same, "none", passive=False)
+    like = solve(same, "none", passive=False, tendon="rigid")   # SO's rigid tendons
     wall = time.perf_counter() - start
-    pipeline = solve(trial, "none", passive=False)
-    default = solve(trial, "none")
+    pipeline = solve(trial, "none", passive=False, tendon="rigid")
+    default = solve(trial, "none", tendon="rigid")
     coupled = [trial.coordinate_index(c) for c in like.coupled_coordinates]
     solved = ~ref["failed"]
     frames = np.flatnonzero(solved)
@@ -256,7 +256,8 @@ def compare(trial: Trial, workdir, opensim_result=None, **so_options) -> dict:
     implied[:, coupled] = (np.einsum("nkm,nm->nk", arms[:, coupled, :],
                                      capacity * ref["activations"]) + ref["reserves"][:, coupled])
     mismatch = np.sqrt(np.mean((implied[frames] - trial.moments[frames]) ** 2, axis=0))
-    optimiser = solve(dataclasses.replace(same, moments=implied), "none", passive=False)
+    optimiser = solve(dataclasses.replace(same, moments=implied), "none", passive=False,
+                      tendon="rigid")
     rms_optimiser = _rms_per_muscle(optimiser.activations, ref["activations"], frames)
     rms = _rms_per_muscle(like.activations, ref["activations"], frames)
     everywhere = _rms_per_muscle(like.activations, ref["activations"], slice(None))

@@ -149,7 +149,8 @@ def qp_result(trial, point: DesignPoint) -> dict:
     started = _time.perf_counter()
     r = simulate(trial, point)
     sol = solve(trial, config=point.config, caps=point.caps)
-    per_muscle = metabolics(trial, sol.activations).per_muscle_average_per_kg
+    per_muscle = metabolics(trial, sol.activations,
+                            fibres=sol.fibres).per_muscle_average_per_kg
     return {"muscles_W_per_kg": r.muscle_metabolic_W_per_kg,
             "whole_body_W_per_kg": r.metabolic_W_per_kg,
             "device": None if r.power is None else
@@ -172,14 +173,16 @@ def _frames(trial, idx):
 def qp_window(trial, point: DesignPoint, window) -> dict:
     """The QP's muscle rate averaged over the bundle's frames inside ``window`` (an OpenSim
     solve of that window is compared with it): the per-frame QP of the whole cycle, its
-    energetics (:func:`paretoexo.core.metabolics.metabolics`) on those frames."""
+    energetics (:func:`paretoexo.core.metabolics.metabolics`, at the solution's own fibre
+    states) on those frames."""
     from paretoexo.core.metabolics import metabolics
     from paretoexo.core.solve import solve
 
     t0, t1 = float(window[0]), float(window[1])
     idx = np.flatnonzero((trial.time >= t0 - 1e-9) & (trial.time <= t1 + 1e-9))
     sol = solve(trial, config=point.config, caps=point.caps)
-    m = metabolics(_frames(trial, idx), np.asarray(sol.activations)[idx])
+    fibres = None if sol.fibres is None else {k: np.asarray(v)[idx] for k, v in sol.fibres.items()}
+    m = metabolics(_frames(trial, idx), np.asarray(sol.activations)[idx], fibres=fibres)
     return {"muscles_W_per_kg": m.muscles_average_per_kg,
             "groups_W_per_kg": group_rates(trial.muscles, m.per_muscle_average_per_kg),
             "window": [float(trial.time[idx[0]]), float(trial.time[idx[-1]])]}

@@ -82,7 +82,7 @@ def solve(trial, config: str = "none", caps=None, device_torque=None, **options)
     if device_torque is not None and caps is not None:
         raise InputError("solve()", "caps", "given with device_torque; a prescribed device "
                          "torque is not bounded by caps (leave caps None)")
-    if opts["tendon"] == "model":   # compliant tendons: the sequential scheme of .compliant
+    if compliant_tendons(trial, opts):     # the rows of .compliant_batch, or .compliant
         rigid_solve = partial(solve, device_torque=device_torque)
         if opts["path"] == "newton" and not opts["activation_dynamics"]:
             from paretoexo.core.solve.compliant_batch import solve_frames   # rows at once
@@ -102,7 +102,26 @@ def solve(trial, config: str = "none", caps=None, device_torque=None, **options)
     info["device_torque"] = "solved" if given is None else "prescribed"
     sol = assemble(trial, device, prob, opts, a, u, r, info)
     raise_if_not_optimal(sol, trial)
+    note_rigid_tendons(sol, opts)
     return sol
+
+
+def compliant_tendons(trial, opts) -> bool:
+    """Whether the solve has compliant tendons: ``tendon = "model"`` on a bundle that
+    carries its model's Millard2012 tendons (:attr:`paretoexo.io.trial.Trial.
+    has_tendon_curves`); a bundle without them (other muscle classes, such as gait2392's
+    Thelen2003Muscle) is solved with rigid tendons, and the solution says so
+    (:func:`note_rigid_tendons`)."""
+    return opts["tendon"] == "model" and trial.has_tendon_curves
+
+
+def note_rigid_tendons(sol, opts) -> None:
+    """Record in ``sol.solver["tendon"]`` that ``tendon = "model"`` found no tendon curves
+    in the bundle and the tendons were rigid."""
+    if opts["tendon"] == "model":
+        sol.solver["tendon"] = {"compliant_muscles": 0, "converged": True,
+                                "model": "rigid: the bundle carries no Millard2012 tendon "
+                                         "curves (prepared from another muscle class)"}
 
 
 def _solve_path(prob: Problem, opts, trial):

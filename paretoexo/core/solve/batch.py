@@ -132,8 +132,10 @@ def solve_batch(trial, config: str = "none", caps_list=(None,), **options
     solve would raise for it. Options and every caps are validated before any work starts."""
     from paretoexo.core.solve import solve
 
+    from paretoexo.core.solve import compliant_tendons, note_rigid_tendons
+
     opts = dict(SOLVER_DEFAULTS, **validate_solver_options(options, source="solve_batch()"))
-    if (opts["tendon"] == "model" and opts["path"] == "newton"
+    if (compliant_tendons(trial, opts) and opts["path"] == "newton"
             and not opts["activation_dynamics"]):    # compliant tendons: .compliant_batch
         from paretoexo.core.solve.compliant_batch import solve_compliant_batch
 
@@ -145,11 +147,14 @@ def solve_batch(trial, config: str = "none", caps_list=(None,), **options
         groups.setdefault(tuple(device.caps > 0), []).append(i)
     for members in groups.values():
         prob = build_problem(trial, devices[members[0]], opts)
-        batched = [i for i in members if opts["path"] == "newton" and opts["tendon"] == "rigid"
-                   and polishable(
+        batched = [i for i in members if opts["path"] == "newton"
+                   and not compliant_tendons(trial, opts) and polishable(
             replace(prob, caps=devices[i].caps[prob.free].astype(float)), opts)]
         if batched:
             _solve_group(trial, devices, prob, opts, batched, out)
+            for i in batched:
+                if not isinstance(out[i], (SolverError, type(None))):
+                    note_rigid_tendons(out[i], opts)
         for i in members:
             if out[i] is None:
                 out[i] = _solve_alone(solve, trial, config, caps_list[i], options)
