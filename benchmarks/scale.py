@@ -102,7 +102,7 @@ class StageClock:
 
 
 def time_cohort(paths: list[Path], jobs: int, tmp: Path, profile: Path | None = None,
-                tendon: str = "rigid"):
+                tendon: str = "model"):
     """One study run from an empty cache: (simulations, wall s, solving s, stage rows)."""
     study = Study(name=f"scale_{jobs}", source=None, bundles=paths, design_files=DESIGNS,
                   hip_caps=PAPER_CAPS, knee_caps=PAPER_CAPS, out_dir=tmp / f"out{jobs}",
@@ -168,8 +168,9 @@ def main(argv=None) -> int:
     parser.add_argument("--trials", type=int, default=3)
     parser.add_argument("--profile", type=Path, help="write a cProfile of the 1-job run here")
     parser.add_argument("--no-curve", action="store_true", help="skip the cost-curve tables")
-    parser.add_argument("--tendon", choices=("rigid", "model"), default="rigid",
-                        help="solver option tendon of the cohort runs (default rigid)")
+    parser.add_argument("--tendon", choices=("rigid", "model"), default="model",
+                        help="solver option tendon of the cohort runs (default model, the "
+                             "solver's default)")
     args = parser.parse_args(argv)
     print(f"imports of the output stages: {import_seconds():.2f} s (before the timed runs)")
     with tempfile.TemporaryDirectory() as tmp:
