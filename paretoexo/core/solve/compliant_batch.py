@@ -20,15 +20,18 @@ independent frame problems, and two facts make a sweep cheap:
    method of depth one while its change falls (:func:`anderson_step`), and leaves the
    iteration when its activation change is at most ``tendon_tol``.
 
-Cost on subject 11 (80 muscles, 46 compliant; 26 cap vectors a configuration): about 5-8
-times the rigid-tendon batch in processor time (``benchmarks/solve.py``), against about 35
-times for one compliant solve per cap vector.
+One cap vector alone (:func:`solve_frames`) is the same iteration over every frame, started
+from the passive equilibrium. Cost on subject 11 (80 muscles, 46 compliant; 26 cap vectors
+a configuration): about 2.4-3.4 times the rigid-tendon batch, one capped solve about 3 times
+the rigid one (``benchmarks/solve.py``), against about 35 times for the sequential scheme
+per cap vector.
 
 Every cap vector then gets the QP at its final fibre state with the same optimality check
 (:mod:`.kkt`) and the same equilibrium check as one compliant solve; a cap vector with a row
 that does not converge, or with a cap at zero (another set of unknowns), is solved on its own
-(:func:`paretoexo.core.solve.compliant.solve_compliant`, which names the frame if it fails),
-and so is every cap vector where the dual Newton iteration does not apply (no reserves, a
+(:func:`solve_frames`, and where that does not converge the sequential scheme of
+:func:`paretoexo.core.solve.compliant.solve_compliant`, which names the frame if it fails), and
+so is every cap vector where the dual Newton iteration does not apply (no reserves, a
 non-diagonal device metric with caps: :func:`~paretoexo.core.solve.newton.polishable`).
 """
 from __future__ import annotations
@@ -167,9 +170,9 @@ def all_polishable(trial, devices, opts) -> bool:
 
 
 def _alone(trial, config, caps, opts, rigid_solve):
-    """The sequential scheme on one cap vector, its SolverError in its place."""
+    """One cap vector on its own (:func:`solve_frames`), its SolverError in its place."""
     try:
-        return solve_compliant(trial, config, caps, opts, rigid_solve)
+        return solve_frames(trial, config, caps, opts, rigid_solve)
     except SolverError as exc:
         return exc
 
@@ -189,7 +192,7 @@ def solve_frames(trial, config, caps, opts, rigid_solve, model: TendonModel | No
     given = (None if device_torque is None
              else prescribed_torques(trial, device, device_torque))
     prob = build_problem(trial, device, opts, prescribed=given)
-    if not (len(model.compliant) and np.all(device.caps > 0) and polishable(prob, opts)):
+    if not (len(model.compliant) and polishable(prob, opts)):
         return solve_compliant(trial, config, caps, opts, rigid_solve, device_torque)
     n, c = trial.n_frames, model.compliant
     base = {k: np.asarray(getattr(trial, k), float) for k in FIBRE_ARRAYS}
