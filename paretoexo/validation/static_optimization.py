@@ -236,7 +236,7 @@ def compare(trial: Trial, workdir, opensim_result=None, **so_options) -> dict:
     """RMS over the cycle of (ours - OpenSim) activation per muscle. ``like``: our QP on
     SO's own force capacities, without passive force, over the frames OpenSim solved;
     ``pipeline``: our QP on the bundle's capacities without passive force; ``default``:
-    our default (bundle capacities, passive force on)."""
+    the bundle's capacities with passive force on. All with rigid tendons, as SO has them."""
     import dataclasses
 
     ref = opensim_result or run_opensim_so(trial, workdir, **so_options)
