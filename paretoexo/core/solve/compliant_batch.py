@@ -150,8 +150,8 @@ def solve_compliant_batch(trial, config, caps_list, opts, rigid_solve) -> list:
         share = (_time.perf_counter() - start) / max(len(batched), 1)
         for p in batched:
             if not (rows.open | rows.failed)[rows.pair == p].any():
-                out[p] = _assemble(trial, data, ideal.fibres, prob, devices[p], rows,
-                                   rows.pair == p, lam0, c, opts, share)
+                out[p] = _assemble(trial, data, prob, devices[p], rows, rows.pair == p, c,
+                                   opts, share, ideal)
     return [_alone(trial, config, caps, opts, rigid_solve) if result is None else result
             for caps, result in zip(caps_list, out)]
 
@@ -205,8 +205,8 @@ def solve_frames(trial, config, caps, opts, rigid_solve, model: TendonModel | No
     rows.residual[:] = equilibrium_residual(rows, data)
     sol = None
     if not (rows.open | rows.failed).any():
-        sol = _assemble(trial, data, base, prob, device, rows, np.ones(n, bool), rows.lam, c,
-                        opts, _time.perf_counter() - start)
+        sol = _assemble(trial, data, prob, device, rows, np.ones(n, bool), c, opts,
+                        _time.perf_counter() - start)
     if sol is None or isinstance(sol, SolverError):
         return solve_compliant(trial, config, caps, opts, rigid_solve, device_torque)
     return sol
@@ -275,6 +275,8 @@ def _reuse_looser(rows: Rows, mine, theirs, n_frames, MH, prob, caps) -> None:
     with every cap at least ``caps``) whose device torques lie within ``caps``: the fixed
     point of the looser frame problem is one of the tighter (the argument of fact 1 of the
     module docstring), so it is taken as it is."""
+    if not rows.open[mine].any():
+        return
     index = np.full(n_frames, -1)
     ok = theirs[~rows.open[theirs] & ~rows.failed[theirs]]
     index[rows.frame[ok]] = ok
@@ -382,34 +384,37 @@ def equilibrium_residual(rows: Rows, data: FrameData) -> np.ndarray:
     return out
 
 
-def _with_rows(data: FrameData, base_prob, current, frames, device, opts):
-    """``base_prob`` (the problem of the same configuration with every actuator free) with
-    the device's caps and, at ``frames``, the fibre states of ``current``: what
-    :func:`~paretoexo.core.solve.problem.build_problem` gives on ``current``, without
-    forming the other frames again."""
-    sub = row_problem(data, base_prob, frames, current.force_capacity[frames],
-                      current.passive_force[frames], opts)
-    A, b = base_prob.A.copy(), base_prob.b.copy()
-    A[frames], b[frames] = sub.A, sub.b
-    return replace(base_prob, A=A, b=b, caps=device.caps[base_prob.free].astype(float))
-
-
-def _assemble(trial, data, base, base_prob, device, rows: Rows, mine, lam0, c, opts, share):
-    """The Solution of one cap vector: the fibre states ``base`` and multipliers ``lam0``
-    (the ideal's; ``base_prob`` the problem at ``base``) where no cap binds, its rows'
-    elsewhere; the optimality check of one solve, and the equilibrium check at the returned activations (None where that fails:
-    then solved on its own; the SolverError of the optimality check)."""
+def _assemble(trial, data, prob, device, rows: Rows, mine, c, opts, share, ideal=None):
+    """The Solution of one cap vector from its rows ``mine``: the QP's primal values of the
+    rows' multipliers at the rows' fibre states there, and where the cap vector has no row
+    the ``ideal`` device's solution (every frame is a row without it); the optimality check
+    of one solve on the rows' frames, taken together with the ideal's (whose values at the
+    other frames are this cap vector's: within these caps nothing there changes), and the
+    equilibrium check at the returned activations. Returns None where that fails (then
+    solved on its own), the SolverError of the optimality check, or the Solution."""
     frames = rows.frame[mine]
+    base = ideal.fibres if ideal is not None else {k: getattr(trial, k) for k in FIBRE_ARRAYS}
     fibres = {k: np.asarray(base[k], float).copy() for k in FIBRE_ARRAYS}
     for k in FIBRE_ARRAYS:
         fibres[k][frames] = rows.fibres[k][mine]
     current = replace(trial, **fibres)
-    prob = _with_rows(data, base_prob, current, frames, device, opts)
-    lam = np.array(lam0, float)
-    lam[frames] = rows.lam[mine]
-    caps = device.caps[prob.free][None].astype(float)
-    a, u, r = primal_from_dual(prob, lam[:, None, :], caps)
-    kkt = check_optimality_batch(prob, caps, a, u, r, lam[:, None, :])[0]
+    caps = device.caps[prob.free].astype(float)
+    sub = replace(row_problem(data, prob, frames, rows.fibres["force_capacity"][mine],
+                              rows.fibres["passive_force"][mine], opts), caps=caps)
+    lam = rows.lam[mine][:, None, :]
+    a_rows, u_rows, r_rows = primal_from_dual(sub, lam, caps[None])
+    kkt = check_optimality_batch(sub, caps[None], a_rows, u_rows, r_rows, lam)[0]
+    t, k = kkt["equilibrium_at"]
+    kkt["equilibrium_at"] = (int(frames[t]) if len(frames) else 0, k)
+    n = trial.n_frames
+    if ideal is None:
+        a, u, r = (np.zeros((n, x.shape[-1])) for x in (a_rows[:, 0], u_rows[:, 0], r_rows[:, 0]))
+    else:
+        a = np.array(ideal.activations, float)
+        u = np.array(ideal.device_torques, float)[:, prob.free]
+        r = np.array(ideal.reserves, float)[:, prob.coupled]
+        kkt = worst_residuals(ideal.solver["kkt"], kkt)
+    a[frames], u[frames], r[frames] = a_rows[:, 0], u_rows[:, 0], r_rows[:, 0]
     residual = rows.residual[mine]
     tol = float(opts["tendon_tol"])
     info = {"path": "newton", "status": "Solved", "iterations": None, "solve_time": share,
@@ -418,17 +423,28 @@ def _assemble(trial, data, base, base_prob, device, rows: Rows, mine, lam0, c, o
             "tendon": {"compliant_muscles": int(len(c)), "batched": True,
                        "iterations": int(rows.iterations[mine].max(initial=0)),
                        "solved_frames": int(len(frames)),
-                       "copied_frames": int(trial.n_frames - len(frames)),
+                       "copied_frames": int(n - len(frames)),
                        "converged": bool(residual.max(initial=0.0) <= tol),
                        "activation_change": float(rows.change[mine].max(initial=0.0)),
                        "equilibrium_residual": float(residual.max(initial=0.0)),
                        "velocity": "v_MT cos(alpha) at the equilibrium fibre length"}}
     if residual.max(initial=0.0) > tol:
         return None                       # solved on its own, which names the frame
-    sol = assemble_batch(current, [device], prob, opts, a, u, r, [info])[0]
+    sol = assemble_batch(current, [device], replace(prob, caps=caps), opts, a[:, None],
+                         u[:, None], r[:, None], [info])[0]
     try:
         raise_if_not_optimal(sol, trial)
     except SolverError as exc:
         return exc
     sol.fibres = fibres
     return sol
+
+
+def worst_residuals(one: dict, other: dict) -> dict:
+    """The larger of two optimality-check records, residual by residual (the location of
+    the larger equilibrium residual with it)."""
+    out = {key: max(one.get(key, 0.0), value) for key, value in other.items()
+           if key != "equilibrium_at"}
+    source = one if one["equilibrium"] > other["equilibrium"] else other
+    out["equilibrium_at"] = source["equilibrium_at"]
+    return out
