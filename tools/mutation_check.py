@@ -32,6 +32,7 @@ TESTS = ["tests/test_assembly.py", "tests/test_penalties.py", "tests/test_sweep.
 PRESCRIBED_TESTS = ["tests/test_assist.py", "-k", "prescrib"]
 TENDON_TESTS = ["tests/test_tendon.py", "-k", "equilibrium"]
 BATCH_TENDON_TESTS = ["tests/test_tendon.py", "-k", "compliant_batch"]
+END_TENDON_TESTS = ["tests/test_tendon.py", "-k", "end_balances or compliant_batch"]
 LOADS_TESTS = ["tests/test_loads.py", "-k", "joint_reaction_analysis or exact or balances"]
 
 #: (name, file, original text, mutated text[, the tests that guard it; default TESTS])
@@ -78,6 +79,13 @@ MUTATIONS = [
     ("compliant batch copies the ideal where a cap binds", "paretoexo/core/solve/compliant_batch.py",
      "np.any(u0 > devices[p].caps[prob.free][None], axis=1)",
      "np.any(u0 > 2.0 * devices[p].caps[prob.free][None], axis=1)", BATCH_TENDON_TESTS),
+    ("tendon bracket-end balance without the pennation projection", "paretoexo/core/tendon.py",
+     "out[2 * i, e] = fl * fv * w / np.sqrt(w * w + h[k] ** 2)", "out[2 * i, e] = fl * fv",
+     END_TENDON_TESTS),
+    ("compliant batch keeps the ideal's activations at the rows' frames",
+     "paretoexo/core/solve/compliant_batch.py",
+     "a[frames], u[frames], r[frames] = a_rows[:, 0], u_rows[:, 0], r_rows[:, 0]",
+     "u[frames], r[frames] = u_rows[:, 0], r_rows[:, 0]", BATCH_TENDON_TESTS),
     ("compliant batch reuses a looser solution beyond the caps",
      "paretoexo/core/solve/compliant_batch.py",
      "fits = np.all(np.abs(u) <= caps[None], axis=1)", "fits = np.ones(len(u), bool)",
