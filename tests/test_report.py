@@ -505,7 +505,7 @@ def test_provenance_git_commit_and_packages(quick_study):
                           text=True)
     assert provenance["git_commit"] == (head.stdout.strip() if head.returncode == 0
                                         else "unknown")
-    for name in ("numpy", "pandas", "plotly", "opensim", "statsmodels", "cvxpy"):
+    for name in ("numpy", "numba", "pandas", "plotly", "opensim", "statsmodels", "cvxpy"):
         assert provenance["packages"][name] == importlib.metadata.version(name)
     assert {b["knee_flexion_sign"] for b in provenance["bundles"]} == {-1}
     page = (quick_study / "report.html").read_text()

@@ -10,8 +10,8 @@ from pathlib import Path
 
 #: The distributions whose versions a study records (paretoexo's dependencies and the
 #: static-image exporter).
-PACKAGES = ("paretoexo", "numpy", "scipy", "pandas", "cvxpy", "clarabel", "pymoo", "joblib",
-            "plotly", "kaleido", "statsmodels", "opensim")
+PACKAGES = ("paretoexo", "numpy", "numba", "scipy", "pandas", "cvxpy", "clarabel", "pymoo",
+            "joblib", "plotly", "kaleido", "statsmodels", "opensim")
 
 
 def git_commit(root: Path) -> dict[str, str | bool]:
