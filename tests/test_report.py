@@ -511,6 +511,7 @@ def test_provenance_git_commit_and_packages(quick_study):
     page = (quick_study / "report.html").read_text()
     assert provenance["git_commit"] in page
     assert f"<code>plotly</code> {importlib.metadata.version('plotly')}" in page
+    assert "<dt>tendons</dt><dd>the model&#x27;s own: compliant" in page   # the default
 
 
 def test_reader_checks_can_fail(tmp_path, chromium):
