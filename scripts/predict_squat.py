@@ -79,6 +79,15 @@ def markdown(doc: dict) -> str:
                 f"{_f(r['effort_reduction_pct'])} | {r['metabolic_W_per_kg']:.3f} | "
                 f"{r['positive_power_W_per_kg']:.4f} | {peaks(r)} | {r['on_front_effort']} | "
                 f"{r['on_front_metabolic']} |")
+        if s.get("stages"):
+            lines += ["", "Helper solves before the first solve (`stages` in the task's solver "
+                      "table; guesses only, not results):", "",
+                      "| helper | converged | status | iterations | solve s | objective | "
+                      "effort |", "|---|---|---|---|---|---|---|"]
+            for h in s["stages"]:
+                lines.append(f"| {h['label']} | {h['success']} | {h['status']} | "
+                             f"{h['iterations']} | {h['solve_seconds']:.0f} | "
+                             f"{h['objective']:.4g} | {h['muscle_effort']:.4f} |")
         if s["tracking"]:
             lines += ["", "Tracking (per-frame QP on the predicted motion) vs predictive (Moco):",
                       "", "| label | QP device | activation RMS diff | effort QP / Moco | "

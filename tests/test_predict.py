@@ -250,3 +250,52 @@ def test_warm_start_reproduces_the_direct_solve(config, swept, tmp_path):
     assert warm.objective == pytest.approx(direct.objective,
                                            rel=config.settings.convergence_tolerance)
     assert warm.pose_error(config.task, "final") < 1e-3
+
+
+def test_staging_settings_are_read_and_checked(tmp_path, raw_data):
+    """The 2D task's helper stages and IPOPT options are the file's own values; a stage
+    without a reserve weight and an IPOPT option that is not a number or a word are errors
+    naming the field; the options reach ``ipopt.opt`` in the solve folder."""
+    import tomllib
+
+    from paretoexo.predict.solve import write_ipopt_options
+    from paretoexo.predict.sweep import load_config
+
+    doc = tomllib.loads(open(CONFIG).read())["task"]["squat2d"]["solver"]
+    settings = load_config(CONFIG, "squat2d", data_root=raw_data).settings
+    assert settings.stages == tuple((s["reserve_weight"], s.get("tracking_weight", 0.0))
+                                    for s in doc["stages"])
+    assert dict(settings.ipopt_options) == doc["ipopt_options"]
+    write_ipopt_options(tmp_path, settings)
+    lines = (tmp_path / "ipopt.opt").read_text().splitlines()
+    assert sorted(lines) == sorted(f"{k} {v}" for k, v in doc["ipopt_options"].items())
+    text = open(CONFIG).read()
+    for old, new, field in (("{reserve_weight = 0.001,", "{", "solver.stages[0]"),
+                            ('mu_strategy = "monotone"', "mu_strategy = [1]",
+                             "solver.ipopt_options.mu_strategy")):
+        bad = tmp_path / "bad.toml"
+        bad.write_text(text.replace(old, new, 1))
+        with pytest.raises(InputError, match=field.replace("[", r"\[").replace("]", r"\]")):
+            load_config(bad, "squat2d", data_root=raw_data)
+
+
+def test_helper_stage_leaves_the_optimum_unchanged(config, swept, tmp_path):
+    """A helper solve (reserves on every coordinate, tracking the static guess) before the
+    unassisted solve changes only its start: the unassisted solve warm-started from it
+    converges to the direct solve's objective within IPOPT's convergence tolerance."""
+    from dataclasses import replace
+
+    from paretoexo.predict.sweep import load_result, run_sweep
+
+    out, summary = swept
+    direct = load_result(out / "cache" / f"{summary['rows'][0]['cache_key']}.npz")
+    staged = replace(config, caps=[0.0], settings=replace(
+        config.settings, stages=((1e-3, 1.0),), reserves="all"))
+    helpers = []
+    solves = run_sweep(staged, tmp_path / "cache", tmp_path / "work",
+                       log=lambda *a, **k: None, stages=helpers)
+    assert [h[0] for h in helpers] == ["unassisted_stage1"]
+    (_, result, _, _), = solves
+    assert result.success and result.warm_started, (result.status, result.iterations)
+    assert result.objective == pytest.approx(direct.objective,
+                                             rel=config.settings.convergence_tolerance)

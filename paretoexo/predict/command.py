@@ -50,7 +50,8 @@ def run_predict(config, out: Path, cache: Path | None = None, log=print) -> dict
     out = Path(out)
     cache = Path(cache) if cache else out / "cache"
     started = _time.perf_counter()
-    solves = run_sweep(config, cache, out / "work", log=log)
+    helpers = []
+    solves = run_sweep(config, cache, out / "work", log=log, stages=helpers)
     rows = front_rows(config.task, solves)
     write_csv(out / "predict_front.csv", rows)
     tracking = []
@@ -69,10 +70,19 @@ def run_predict(config, out: Path, cache: Path | None = None, log=print) -> dict
                 f"vs Moco {row['moco_effort']:.4f}", flush=True)
     summary = {"config": config.source, "name": config.name, "task": config.task.record(),
                "solver": config.settings.record(), "rows": rows, "tracking": tracking,
+               "stages": [stage_row(*h) for h in helpers],
                "wall_seconds": _time.perf_counter() - started}
     atomic_write_text(out / "predict_summary.json",
                       json.dumps(_json_safe(summary), indent=1, default=str))
     return summary
+
+
+def stage_row(label: str, result, key: str, hit: bool) -> dict:
+    """A helper solve's summary: IPOPT's outcome and the muscle effort of its iterate."""
+    return {"label": label, "success": result.success, "status": result.status,
+            "iterations": result.iterations, "objective": result.objective,
+            "solve_seconds": round(result.solve_seconds, 3), "cached": hit,
+            "muscle_effort": result.muscle_effort, "cache_key": key}
 
 
 def _write_model(task, caps, path: Path) -> None:

@@ -129,8 +129,26 @@ def _add_device(osim, model, task: Task, caps: dict[str, float]) -> list[str]:
     return names
 
 
-def build_model(task: Task, caps: dict[str, float], workdir: Path):
-    """(model, muscle names, device actuator names) of the module docstring."""
+def add_reserves(osim, model, coordinates, optimal_force: float) -> list[str]:
+    """One unbounded ``CoordinateActuator`` ``reserve_<coordinate>`` per coordinate, with
+    ``optimal_force`` (N or N m per unit control): the helper solves' reserves on the
+    floating base (:func:`paretoexo.predict.solve.staged_start`)."""
+    names = []
+    for coordinate in coordinates:
+        ca = osim.CoordinateActuator(coordinate)
+        ca.setName(f"reserve_{coordinate}")
+        ca.setOptimalForce(float(optimal_force))
+        ca.setMinControl(-math.inf)
+        ca.setMaxControl(math.inf)
+        model.addForce(ca)
+        names.append(ca.getName())
+    return names
+
+
+def build_model(task: Task, caps: dict[str, float], workdir: Path, reserves=(),
+                reserve_force: float = 100.0):
+    """(model, muscle names, device actuator names) of the module docstring, with a reserve
+    (:func:`add_reserves`) on each coordinate of ``reserves``."""
     import opensim as osim
 
     model = osim.Model(str(forceset_model_file(task.model, workdir)))
@@ -140,6 +158,7 @@ def build_model(task: Task, caps: dict[str, float], workdir: Path):
         osim.DeGrooteFregly2016Muscle.replaceMuscles(model)
     muscles = _configure_muscles(osim, model, task)
     device = _add_device(osim, model, task, caps)
+    add_reserves(osim, model, reserves, reserve_force)
     model.finalizeConnections()
     model.initSystem()
     return model, muscles, device
@@ -165,7 +184,8 @@ def _set_state_info(problem, task: Task, paths: dict[str, str]) -> None:
     problem.setStateInfoPattern("/jointset/.*/speed", [], 0, 0)
 
 
-def _add_cost(osim, problem, task: Task, model, muscles, device) -> None:
+def _add_cost(osim, problem, task: Task, model, muscles, device,
+              reserve_weight: float = 0.0) -> None:
     control = osim.MocoControlGoal("effort")
     control.setDivideByDuration(True)
     actuators = model.getActuators()
@@ -177,6 +197,8 @@ def _add_cost(osim, problem, task: Task, model, muscles, device) -> None:
             w = task.device_weight
         elif name in muscles:
             w = task.muscle_weight if muscle_on_controls else task.excitation_weight
+        elif name.startswith("reserve_"):
+            w = reserve_weight
         else:
             w = task.model_actuator_weight
         control.setWeightForControl(path, w)
@@ -188,8 +210,27 @@ def _add_cost(osim, problem, task: Task, model, muscles, device) -> None:
         problem.addGoal(act)
 
 
-def build_study(task: Task, model, muscles, device, settings: SolverSettings):
-    """The MocoStudy (module docstring) and its CasADi solver."""
+def add_tracking(osim, problem, reference, weight: float) -> None:
+    """A ``MocoStateTrackingGoal`` (``weight``, divided by T) towards the coordinate values
+    of ``reference`` (a MocoTrajectory: the static guess), every coordinate weighted 1."""
+    table = reference.exportToStatesTable()
+    labels = list(table.getColumnLabels())
+    for label in labels:
+        if not label.endswith("/value"):
+            table.removeColumn(label)
+    goal = osim.MocoStateTrackingGoal("track_guess", float(weight))
+    goal.setReference(osim.TableProcessor(table))
+    goal.setAllowUnusedReferences(True)
+    goal.setDivideByDuration(True)
+    problem.addGoal(goal)
+
+
+def build_study(task: Task, model, muscles, device, settings: SolverSettings, stage=None,
+                reference=None):
+    """The MocoStudy (module docstring) and its CasADi solver. ``stage``: a helper solve's
+    (reserve weight, tracking weight) (:attr:`SolverSettings.stages`): the model's
+    ``reserve_*`` actuators cost ``reserve weight (u)^2`` and, with a tracking weight, the
+    coordinates track ``reference`` (:func:`add_tracking`)."""
     import opensim as osim
 
     study = osim.MocoStudy()
@@ -198,7 +239,9 @@ def build_study(task: Task, model, muscles, device, settings: SolverSettings):
     problem.setModelAsCopy(model)
     problem.setTimeBounds(0.0, task.duration)
     _set_state_info(problem, task, coordinate_paths(model))
-    _add_cost(osim, problem, task, model, muscles, device)
+    _add_cost(osim, problem, task, model, muscles, device, stage[0] if stage else 0.0)
+    if stage and stage[1] > 0:
+        add_tracking(osim, problem, reference, stage[1])
     solver = study.initCasADiSolver()
     solver.set_num_mesh_intervals(int(settings.num_mesh_intervals))
     solver.set_optim_convergence_tolerance(float(settings.convergence_tolerance))

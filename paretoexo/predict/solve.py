@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 import time as _time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -170,17 +170,47 @@ def initial_guess(task: Task, model, solver, settings: SolverSettings, previous=
     return warm_guess(guess, previous) if previous is not None else guess
 
 
-def solve_task(task: Task, caps, settings: SolverSettings, workdir: Path, previous=None):
+def reserved_coordinates(task: Task, settings: SolverSettings) -> tuple:
+    """The coordinates that get a reserve in a helper solve: the floating base (none with a
+    welded pelvis), or with ``settings.reserves = "all"`` every coordinate the task sets."""
+    if settings.reserves == "all":
+        return tuple(sorted(set(task.initial) | set(task.final) | set(task.bounds)))
+    return task.floating if task.pelvis == "free" else ()
+
+
+def write_ipopt_options(workdir: Path, settings: SolverSettings) -> None:
+    """``workdir/ipopt.opt`` with ``settings.ipopt_options`` (IPOPT reads the file from
+    the folder it runs in), or no such file without options."""
+    path = Path(workdir) / "ipopt.opt"
+    if settings.ipopt_options:
+        path.write_text("".join(f"{k} {v}\n" for k, v in settings.ipopt_options))
+    elif path.exists():
+        path.unlink()
+
+
+def solve_task(task: Task, caps, settings: SolverSettings, workdir: Path, previous=None,
+               stage=None):
     """Solve ``task`` with the device ``caps`` (see :func:`.problem.device_caps`): returns
-    (:class:`PredictResult`, the MocoSolution for warm starts)."""
+    (:class:`PredictResult`, the MocoSolution for warm starts). ``stage``: a helper solve's
+    (reserve weight, tracking weight) of :attr:`SolverSettings.stages`: the task with
+    reserves on its floating base and a term tracking the static guess's coordinates
+    (:func:`.problem.build_study`); None: the task itself."""
     from paretoexo.opensim.model import working_folder
 
     workdir = Path(workdir).resolve()
     workdir.mkdir(parents=True, exist_ok=True)
     caps = device_caps(task, caps)
-    model, muscles, device = build_model(task, caps, workdir)
-    study, solver = build_study(task, model, muscles, device, settings)
+    reserves = reserved_coordinates(task, settings) if stage else ()
+    if stage and settings.stage_max_iterations:
+        settings = replace(settings, max_iterations=settings.stage_max_iterations)
+    model, muscles, device = build_model(task, caps, workdir, reserves, settings.reserve_force)
+    static = None
+    if stage and stage[1] > 0:
+        _, solver = build_study(task, model, muscles, device, settings)
+        static = initial_guess(task, model, solver, settings)
+    study, solver = build_study(task, model, muscles, device, settings, stage, static)
     solver.setGuess(initial_guess(task, model, solver, settings, previous))
+    write_ipopt_options(workdir, settings)
     started = _time.perf_counter()
     with working_folder(workdir):       # Moco's delete_this_to_stop_optimization file
         solution = study.solve()

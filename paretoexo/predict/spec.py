@@ -40,6 +40,17 @@ class SolverSettings:
     finite_difference_scheme: str = "forward"  # or "central"
     print_level: int = 0            # IPOPT's print level (0 silent, 5 every iteration)
     scale_variables_using_bounds: bool = False  # Moco: each NLP variable scaled by its bounds
+    #: Helper solves before the task's own, each warm-started from the one before and the
+    #: task's solve from the last (.solve.staged_start): ((reserve_weight, tracking_weight),
+    #: ...), the cost of the floating base's reserves ``reserve_weight (F / reserve_force)^2``
+    #: and a weight on tracking the static guess's coordinates. Empty: no helper solves.
+    stages: tuple = ()
+    reserve_force: float = 100.0    # optimal force of the helper solves' reserves (N, N m)
+    reserves: str = "floating"      # the helper solves' reserved coordinates: "floating", "all"
+    stage_max_iterations: int = 0   # IPOPT's iteration limit in a helper solve; 0: max_iterations
+    #: IPOPT options written to ``ipopt.opt`` in the solve folder (IPOPT reads that file),
+    #: e.g. (("mu_strategy", "monotone"), ("mu_init", 1e-4)); empty: Moco's defaults.
+    ipopt_options: tuple = ()
 
     def record(self) -> dict:
         return dict(self.__dict__)
@@ -158,6 +169,38 @@ def parse_caps(source, field_name, values) -> list[float]:
     return out
 
 
+def parse_stages(source, values) -> tuple:
+    """``[{reserve_weight = w, tracking_weight = v}, ...]`` -> ((w, v), ...); w > 0, v >= 0."""
+    if not isinstance(values, list):
+        raise InputError(source, "solver.stages", f"is {values!r}; expected a list of "
+                         "{reserve_weight = ..., tracking_weight = ...} tables")
+    out = []
+    for k, stage in enumerate(values):
+        where = f"solver.stages[{k}]"
+        if not isinstance(stage, dict) or set(stage) - {"reserve_weight", "tracking_weight"} \
+                or "reserve_weight" not in stage:
+            raise InputError(source, where, f"is {stage!r}; expected {{reserve_weight = ..., "
+                             "tracking_weight = ...}")
+        out.append((_number(source, f"{where}.reserve_weight", stage["reserve_weight"],
+                            positive=True),
+                    _number(source, f"{where}.tracking_weight",
+                            stage.get("tracking_weight", 0.0), minimum=0.0)))
+    return tuple(out)
+
+
+def parse_ipopt_options(source, doc) -> tuple:
+    """A table of IPOPT options (name = number or word) -> sorted ((name, value), ...)."""
+    if not isinstance(doc, dict):
+        raise InputError(source, "solver.ipopt_options", f"is {doc!r}; expected a table of "
+                         "IPOPT option = value")
+    for name, value in doc.items():
+        if isinstance(value, bool) or not isinstance(value, (int, float, str)) \
+                or not str(name).replace("_", "").isalnum():
+            raise InputError(source, f"solver.ipopt_options.{name}",
+                             f"is {value!r}; expected a number or a word")
+    return tuple(sorted(doc.items()))
+
+
 def solver_settings(source, doc: dict | None) -> SolverSettings:
     doc = dict(doc or {})
     known = SolverSettings.__dataclass_fields__
@@ -165,7 +208,14 @@ def solver_settings(source, doc: dict | None) -> SolverSettings:
         if key not in known:
             raise InputError(source, f"solver.{key}", f"unknown; expected one of "
                              f"{', '.join(known)}")
+    if "stages" in doc:
+        doc["stages"] = parse_stages(source, doc["stages"])
+    if "ipopt_options" in doc:
+        doc["ipopt_options"] = parse_ipopt_options(source, doc["ipopt_options"])
     s = SolverSettings(**doc)
+    _number(source, "solver.reserve_force", s.reserve_force, positive=True)
+    _choice(source, "solver.reserves", s.reserves, ("floating", "all"))
+    _number(source, "solver.stage_max_iterations", s.stage_max_iterations, minimum=0)
     _number(source, "solver.num_mesh_intervals", s.num_mesh_intervals, minimum=2)
     _number(source, "solver.convergence_tolerance", s.convergence_tolerance, positive=True)
     _number(source, "solver.constraint_tolerance", s.constraint_tolerance, positive=True)

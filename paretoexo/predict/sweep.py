@@ -138,32 +138,66 @@ def sweep_caps(task: Task, caps: list[float], order: str = "unassisted-first") -
     return bounds + [unassisted] if order == "continuation" else [unassisted] + bounds
 
 
-def run_sweep(config: PredictConfig, cache: Path, workdir: Path, log=print):
-    """Every solve of the sweep (cached, warm-started): a list of (caps, result, key, hit)."""
+def cached_solve(task: Task, caps: dict, settings: SolverSettings, cache: Path, workdir: Path,
+                 previous, previous_key: str, stage=None):
+    """One solve through the cache (module docstring): (result, key, hit, trajectory).
+    A helper stage's key adds the stage to the guess's."""
     import opensim as osim
 
+    guess = previous_key if stage is None else f"{previous_key}+stage{list(stage)}"
+    key = cache_key(task, caps, settings, guess)
+    npz, sto = cache / f"{key}.npz", cache / f"{key}.sto"
+    if npz.is_file() and sto.is_file():
+        return load_result(npz), key, True, osim.MocoTrajectory(str(sto))
+    result, solution = solve_task(task, caps, settings, workdir, previous, stage)
+    solution.write(str(sto))
+    save_result(npz, result)
+    return result, key, False, osim.MocoTrajectory(str(sto))
+
+
+def _log_solve(log, label: str, result: PredictResult, hit: bool) -> None:
+    log(f"  {label}: {'converged' if result.success else 'NOT converged'} "
+        f"({result.status}, {result.iterations} iterations, "
+        f"{'cached' if hit else f'{result.solve_seconds:.0f} s'}); effort "
+        f"{result.muscle_effort:.4f}, metabolic {result.metabolic_W_per_kg:.3f} W/kg, "
+        f"device +power {result.positive_power_W_per_kg:.4f} W/kg", flush=True)
+
+
+def staged_start(config: PredictConfig, caps: dict, cache: Path, workdir: Path, log=print):
+    """The helper solves of ``settings.stages`` for the first solve of a sweep, each
+    warm-started from the one before (the first from the static guess): returns their
+    rows (label, result, key, hit) and the last one's (trajectory, key), or
+    (None, "linear") without stages."""
+    previous, previous_key, rows = None, "linear", []
+    for k, stage in enumerate(config.settings.stages):
+        label = f"{cap_label(caps)}_stage{k + 1}"
+        result, previous_key, hit, previous = cached_solve(
+            config.task, caps, config.settings, cache, workdir / label, previous,
+            previous_key, stage)
+        _log_solve(log, f"{label} (reserve weight {stage[0]:g}, tracking {stage[1]:g})",
+                   result, hit)
+        rows.append((label, result, previous_key, hit))
+    return rows, previous, previous_key
+
+
+def run_sweep(config: PredictConfig, cache: Path, workdir: Path, log=print, stages=None):
+    """Every solve of the sweep (cached, warm-started): a list of (caps, result, key, hit).
+    The first solve starts from the helper solves of :func:`staged_start`; their rows are
+    appended to ``stages`` when given."""
     cache, workdir = Path(cache), Path(workdir)
     cache.mkdir(parents=True, exist_ok=True)
     out, previous, previous_key = [], None, "linear"
     for caps in sweep_caps(config.task, config.caps, config.task.sweep_order):
-        key = cache_key(config.task, caps, config.settings, previous_key)
-        npz, sto = cache / f"{key}.npz", cache / f"{key}.sto"
+        if previous is None:
+            helpers, previous, previous_key = staged_start(config, caps, cache, workdir, log)
+            if stages is not None:
+                stages.extend(helpers)
         label = cap_label(caps)
-        if npz.is_file() and sto.is_file():
-            result, hit = load_result(npz), True
-        else:
-            result, solution = solve_task(config.task, caps, config.settings,
-                                          workdir / label, previous)
-            solution.write(str(sto))
-            save_result(npz, result)
-            hit = False
-        log(f"  {label}: {'converged' if result.success else 'NOT converged'} "
-            f"({result.status}, {result.iterations} iterations, "
-            f"{'cached' if hit else f'{result.solve_seconds:.0f} s'}); effort "
-            f"{result.muscle_effort:.4f}, metabolic {result.metabolic_W_per_kg:.3f} W/kg, "
-            f"device +power {result.positive_power_W_per_kg:.4f} W/kg", flush=True)
+        result, key, hit, trajectory = cached_solve(config.task, caps, config.settings, cache,
+                                                    workdir / label, previous, previous_key)
+        _log_solve(log, label, result, hit)
         out.append((caps, result, key, hit))
-        previous, previous_key = osim.MocoTrajectory(str(sto)), key
+        previous, previous_key = trajectory, key
     return out
 
 
