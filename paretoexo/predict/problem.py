@@ -132,7 +132,7 @@ def _add_device(osim, model, task: Task, caps: dict[str, float]) -> list[str]:
 def add_reserves(osim, model, coordinates, optimal_force: float) -> list[str]:
     """One unbounded ``CoordinateActuator`` ``reserve_<coordinate>`` per coordinate, with
     ``optimal_force`` (N or N m per unit control): the helper solves' reserves on the
-    floating base (:func:`paretoexo.predict.solve.staged_start`)."""
+    floating base (:func:`paretoexo.predict.sweep.staged_start`)."""
     names = []
     for coordinate in coordinates:
         ca = osim.CoordinateActuator(coordinate)

@@ -41,7 +41,7 @@ class SolverSettings:
     print_level: int = 0            # IPOPT's print level (0 silent, 5 every iteration)
     scale_variables_using_bounds: bool = False  # Moco: each NLP variable scaled by its bounds
     #: Helper solves before the task's own, each warm-started from the one before and the
-    #: task's solve from the last (.solve.staged_start): ((reserve_weight, tracking_weight),
+    #: task's solve from the last (.sweep.staged_start): ((reserve_weight, tracking_weight),
     #: ...), the cost of the floating base's reserves ``reserve_weight (F / reserve_force)^2``
     #: and a weight on tracking the static guess's coordinates. Empty: no helper solves.
     stages: tuple = ()
