@@ -130,9 +130,7 @@ def solve_batch(trial, config: str = "none", caps_list=(None,), **options
     Returns one entry per caps, in order: the :class:`Solution` (equal to the one-at-a-time
     solve within the solver tolerance, module docstring), or the :class:`SolverError` that
     solve would raise for it. Options and every caps are validated before any work starts."""
-    from paretoexo.core.solve import solve
-
-    from paretoexo.core.solve import compliant_tendons, note_rigid_tendons
+    from paretoexo.core.solve import compliant_tendons, note_rigid_tendons, solve
 
     opts = dict(SOLVER_DEFAULTS, **validate_solver_options(options, source="solve_batch()"))
     if (compliant_tendons(trial, opts) and opts["path"] == "newton"
@@ -153,7 +151,7 @@ def solve_batch(trial, config: str = "none", caps_list=(None,), **options
         if batched:
             _solve_group(trial, devices, prob, opts, batched, out)
             for i in batched:
-                if not isinstance(out[i], (SolverError, type(None))):
+                if isinstance(out[i], Solution):
                     note_rigid_tendons(out[i], opts)
         for i in members:
             if out[i] is None:
