@@ -351,3 +351,14 @@ def did_you_mean(name, valid) -> str:
     (difflib.get_close_matches, similarity ratio >= 0.6), else ""."""
     close = difflib.get_close_matches(str(name), list(valid), n=1)
     return f"did you mean '{close[0]}'? " if close else ""
+
+
+def describe_tendons(options) -> str:
+    """The tendons solves with solver ``options`` have (option ``tendon``, or its default),
+    in words."""
+    mode = (options if isinstance(options, dict) else {}).get("tendon",
+                                                             SOLVER_DEFAULTS["tendon"])
+    if mode == "model":
+        return ("the model's own: compliant where its Millard2012 muscles have compliant "
+                "tendons (rigid in bundles without tendon curves)")
+    return "rigid (the bundle's rigid-tendon fibre states)"

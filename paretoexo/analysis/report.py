@@ -46,6 +46,7 @@ from paretoexo.analysis.selection import (KNEE_PLACEMENT, MUSCLE_GROUPS, degrada
 from paretoexo.analysis.tables import StudyTables, as_tables
 from paretoexo.assist.report import assist_html
 from paretoexo.io.storage import atomic_write_text
+from paretoexo.options import describe_tendons
 from paretoexo.sweep.columns import PARETO_ALL, SUMMARY_ONLY, PROFILE, Column
 
 def fronts_table_html(summary: pd.DataFrame) -> str:
@@ -353,7 +354,7 @@ def provenance_html(provenance: dict, digests: dict[str, str]) -> str:
              ("knee caps (N m)", _esc(_listing(study.get("knee_caps_Nm")))),
              ("basal rate in f1", _esc(study.get("basal_in_f1", "not recorded"))),
              ("solver options", _options_html(study.get("solver"))),
-             ("tendons", _esc(tendon_mode(study.get("solver")))),
+             ("tendons", _esc(describe_tendons(study.get("solver")))),
              ("metabolic options", _options_html(study.get("metabolics"))),
              ("design selection", _options_html(study.get("selection"))),
              ("code version (simulation code hash)",
@@ -389,18 +390,6 @@ def _listing(values) -> str:
     if values is None:
         return "not recorded"
     return ", ".join(f"{v:g}" if isinstance(v, float) else str(v) for v in values)
-
-
-def tendon_mode(options) -> str:
-    """The tendons the study's solves had (solver option ``tendon``, or its default)."""
-    from paretoexo.options import SOLVER_DEFAULTS
-
-    mode = (options if isinstance(options, dict) else {}).get("tendon",
-                                                             SOLVER_DEFAULTS["tendon"])
-    if mode == "model":
-        return ("the model's own: compliant where its Millard2012 muscles have compliant "
-                "tendons (rigid in bundles without tendon curves)")
-    return "rigid (the bundle's rigid-tendon fibre states)"
 
 
 def _options_html(options) -> str:
