@@ -114,6 +114,14 @@ def _evaluate_many(values, slopes, domain, nodes, rows, x):
 
 
 @njit(cache=True)
+def _bracket(l_mt, lts, h, lmin):
+    """[w_min, l_MT - l_Ts] of the module docstring, the fibre length along the tendon at
+    the minimum fibre length and at a slack tendon (not below w_min)."""
+    w_lo = np.sqrt(max(lmin * lmin - h * h, 0.0))
+    return w_lo, max(l_mt - lts, w_lo)
+
+
+@njit(cache=True)
 def _balance(w, a, l_mt, v_mt, v_fixed, fixed, l0, lts, h, vmax, beta, rows,
              values, slopes, domain, nodes):
     """g(w) = (fibre force along the tendon - tendon force) / F0 of the module docstring's
@@ -159,8 +167,7 @@ def _equilibrium(a, l_mt, v_mt, start, v_fixed, fixed, ends, has_ends, col, l0, 
         k = col[e]
         r = (rows[k, 0], rows[k, 1], rows[k, 2], rows[k, 3])     # scalars: no array view
         ae, le, ve, vf = a[e], l_mt[e], v_mt[e], (v_fixed[e] if fixed else 0.0)
-        w_lo = np.sqrt(max(lmin[k] ** 2 - h[k] ** 2, 0.0))
-        w_hi = max(le - lts[k], w_lo)
+        w_lo, w_hi = _bracket(le, lts[k], h[k], lmin[k])
         w = w_lo
         if has_ends:
             clamped[e] = ae * ends[0, e] + ends[1, e] >= 0.0
@@ -220,8 +227,7 @@ def _end_balances(l_mt, v_mt, col, l0, lts, h, vmax, beta, lmin, rows, values, s
     for e in range(len(l_mt)):
         k = col[e]
         r = (rows[k, 0], rows[k, 1], rows[k, 2], rows[k, 3])
-        w_lo = np.sqrt(max(lmin[k] ** 2 - h[k] ** 2, 0.0))
-        for i, w in enumerate((w_lo, max(l_mt[e] - lts[k], w_lo))):
+        for i, w in enumerate(_bracket(l_mt[e], lts[k], h[k], lmin[k])):
             g0, _, fl, _, fv, _ = _balance(w, 0.0, l_mt[e], v_mt[e], 0.0, False, l0[k], lts[k],
                                            h[k], vmax[k], beta[k], r, values, slopes, domain,
                                            nodes)

@@ -21,7 +21,7 @@ On subject 11 (46 compliant tendons of 80) the change falls by a factor of about
 iteration: 8-9 iterations from the rigid solution to 1e-6.
 
 Fibre velocity. v_M = v_MT cos(alpha) at the equilibrium fibre length
-(:meth:`paretoexo.core.tendon.TendonModel.fibre_velocity`): the musculotendon velocity taken
+(:func:`paretoexo.core.tendon._balance`): the musculotendon velocity taken
 up by the fibre, the tendon's own rate of stretch neglected in the velocity only. Two
 alternatives were tried on subject 11 and do not converge: the frame-to-frame change of the
 equilibrium fibre length (central differences in time) couples neighbouring frames through

@@ -130,13 +130,13 @@ def solve_compliant_batch(trial, config, caps_list, opts, rigid_solve) -> list:
     c = model.compliant
     if not all_polishable(trial, devices, opts):
         return [_alone(trial, config, caps, opts, rigid_solve) for caps in caps_list]
+    # The rows form their own A and b (row_problem): the problem's are never read.
+    prob = build_problem(trial, build_device(trial, config, None), opts)
+    data = FrameData.of(trial, model, prob)
     try:
-        ideal = solve_frames(trial, config, None, opts, rigid_solve, model)
+        ideal = solve_frames(trial, config, None, opts, rigid_solve, model, data)
     except SolverError:                 # no reference: every cap vector on its own
         return [_alone(trial, config, caps, opts, rigid_solve) for caps in caps_list]
-    ideal_device = build_device(trial, config, None)
-    prob = build_problem(replace(trial, **ideal.fibres), ideal_device, opts)
-    data = FrameData.of(trial, model, prob)
     lam0 = ideal.reserves[:, prob.coupled] / prob.w_r ** 2
     batched = []
     for i, device in enumerate(devices):
@@ -178,13 +178,14 @@ def _alone(trial, config, caps, opts, rigid_solve):
 
 
 def solve_frames(trial, config, caps, opts, rigid_solve, model: TendonModel | None = None,
-                 device_torque=None):
+                 data: FrameData | None = None, device_torque=None):
     """One cap vector with compliant tendons: every frame a row of :func:`iterate_rows`,
     started from the passive equilibrium (a = 0) and the multipliers of the problem without
     bounds (a rigid-tendon solve first would cost as much as the first iteration and start
     it no closer: its multipliers are those of another fibre state); where a frame does not
     converge, the sequential scheme of :mod:`.compliant` (which raises the SolverError that
-    names it). ``device_torque``: a prescribed device torque
+    names it). ``data``: the trial's :class:`FrameData` for this configuration, where
+    already gathered; ``device_torque``: a prescribed device torque
     (:func:`~paretoexo.core.solve.problem.prescribed_torques`)."""
     start = _time.perf_counter()
     model = TendonModel.from_trial(trial) if model is None else model
@@ -200,7 +201,7 @@ def solve_frames(trial, config, caps, opts, rigid_solve, model: TendonModel | No
                       np.broadcast_to(device.caps[prob.free].astype(float), (n, len(prob.free))),
                       np.zeros((n, len(trial.muscles))), base,
                       Dual(prob).unconstrained_start()[:, 0, :], c)
-    data = FrameData.of(trial, model, prob, device)
+    data = FrameData.of(trial, model, prob, device) if data is None else data
     iterate_rows(rows, data, prob, opts)
     rows.residual[:] = equilibrium_residual(rows, data)
     sol = None
