@@ -127,3 +127,31 @@ def test_structural_errors(tmp_path):
 def test_table_contains():
     table = Table(np.array([0.0, 1.0]), ["a"], np.zeros((2, 1)))
     assert "a" in table and "b" not in table
+
+
+def test_source_digest_follows_the_code_not_its_docstrings(tmp_path):
+    """A cache key's code digest: a docstring or comment edit keeps it (every finished
+    simulation and solve is reused), a changed constant, operator or name changes it, and a
+    non-Python set-up file counts byte for byte."""
+    from paretoexo.io.source import source_digest
+
+    module = tmp_path / "scores.py"
+    table = tmp_path / "setup.toml"
+    table.write_text("weight = 1\n")
+    code = ('"""Scores."""\n\nSCALE = 2.0\n\n\nclass Score:\n    """A score."""\n\n'
+            '    def value(self, x):\n        """Eq. 3."""\n        return SCALE * x  # W/kg\n')
+    module.write_text(code)
+    reference = source_digest([module, table])
+    for edit in (code.replace("Eq. 3.", "Eq. 3 of the paper."),
+                 code.replace("# W/kg", "# in W per kg"),
+                 code.replace('    """A score."""\n\n', "")):
+        module.write_text(edit)
+        assert source_digest([module, table]) == reference, edit
+    for edit in (code.replace("SCALE = 2.0", "SCALE = 2.5"),
+                 code.replace("SCALE * x", "SCALE + x"),
+                 code.replace("def value", "def rate")):
+        module.write_text(edit)
+        assert source_digest([module, table]) != reference, edit
+    module.write_text(code)
+    table.write_text("weight = 2\n")
+    assert source_digest([module, table]) != reference

@@ -1,8 +1,8 @@
 """The simulation cache: one verified ``.npz`` per simulation, keyed by what decides its result.
 
 The key hashes the simulation's inputs (the bundle's bytes, the configuration, the caps, the
-solver and metabolic options), the source of the code that computes a simulation (the
-bundle reader, the device, solver and energetics, the simulation and its scores: not the
+solver and metabolic options), the source of the code that computes a simulation (its syntax, not its
+docstrings or comments: :mod:`paretoexo.io.source`; the bundle reader, the device, solver and energetics, the simulation and its scores: not the
 tables, writers or reports) and the versions of the numerical libraries it runs on. A
 point's label is presentation and is not in the key: adding a cap to a grid relabels the
 points but reuses every finished simulation.
@@ -19,6 +19,7 @@ import warnings
 from functools import lru_cache
 from pathlib import Path
 
+from paretoexo.io.source import source_digest
 from paretoexo.io.storage import atomic_write_bytes, sync_filesystem
 from paretoexo.sweep.points import DesignPoint
 from paretoexo.sweep.simulate import (PointResult, point_result_digest, point_result_from_bytes,
@@ -48,10 +49,7 @@ def code_version() -> str:
     from paretoexo import __version__
 
     h = hashlib.sha256(__version__.encode())
-    for name in SIMULATION_CODE:
-        for path in _sources(name):
-            h.update(path.name.encode())
-            h.update(path.read_bytes())
+    h.update(source_digest([p for name in SIMULATION_CODE for p in _sources(name)]).encode())
     h.update(json.dumps(library_versions(), sort_keys=True).encode())
     return h.hexdigest()[:16]
 
@@ -67,11 +65,7 @@ def library_versions() -> dict[str, str]:
 def loads_code_version() -> str:
     """A hash of the source of :mod:`paretoexo.loads` (the joint-load figures a result
     carries when a study asks for them)."""
-    h = hashlib.sha256()
-    for path in _sources("paretoexo.loads"):
-        h.update(path.name.encode())
-        h.update(path.read_bytes())
-    return h.hexdigest()[:16]
+    return source_digest(_sources("paretoexo.loads"))[:16]
 
 
 def simulation_key(bundle_sha: str, point: DesignPoint, solve_options: dict,

@@ -35,6 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
+from paretoexo.io.source import source_digest
 from paretoexo.io.storage import sha256_file
 from paretoexo.sweep.points import DesignPoint
 from paretoexo.verify.cmc import CmcOptions, CmcPointResult
@@ -71,11 +72,8 @@ def method_of(o) -> str:
 
 
 def _source_digest(method: str = "moco") -> str:
-    h = hashlib.sha256()
     package = Path(__file__).resolve().parents[1]
-    for name in RESULT_SOURCES[method]:
-        h.update((package / name).read_bytes())
-    return h.hexdigest()
+    return source_digest(package / name for name in RESULT_SOURCES[method])
 
 
 def _setup_files(trial, o) -> dict:
