@@ -49,7 +49,10 @@ Umberger2010MuscleMetabolicsProbe (`paretoexo/opensim/probe.py`, not MocoMetabol
 solution's states, W/kg of the model's mass; device power = mean positive mechanical power
 (1/(m T)) int sum max(tau w, 0) dt (the `+power` column; `power_W_per_kg` in the JSON is the
 project's |tau w| f2). The front: `paretoexo.sweep.pareto.non_dominated` on (reduction %,
-+power); a solve that did not converge is never on it and keeps its status.
++power); a solve that did not converge is never on it and keeps its status. The largest
+residual: OpenSim's forward dynamics at the solution's states and controls against the
+solution's accelerations, M (udot_solution - udot_model) (`paretoexo/predict/residuals.py`),
+largest over the mesh, in N on the pelvis translations and N m on the rotations.
 
 Tracking vs predictive: the predicted motion becomes a Trial bundle (OpenSim ID with zero
 external forces, rigid-tendon muscle analysis of the task's model with its own muscle
@@ -70,15 +73,16 @@ def markdown(doc: dict) -> str:
         lines += [f"## {name} ({s['task']['model']}, {s['solver']['num_mesh_intervals']} mesh "
                   f"intervals)", "", f"Machine: {s.get('machine', doc['machine'])}.", "",
                   "| label | converged | status | iterations | solve s | effort | effort red. % "
-                  "| metabolic W/kg | +power W/kg | peak torque N m | on front (effort) | "
-                  "on front (metabolic) |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+                  "| metabolic W/kg | +power W/kg | peak torque N m | largest residual N / N m "
+                  "| on front (effort) | on front (metabolic) |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in s["rows"]:
             lines.append(
                 f"| {r['label']} | {r['success']} | {r['status']} | {r['iterations']} | "
                 f"{r['solve_seconds']:.0f} | {r['muscle_effort']:.4f} | "
                 f"{_f(r['effort_reduction_pct'])} | {r['metabolic_W_per_kg']:.3f} | "
-                f"{r['positive_power_W_per_kg']:.4f} | {peaks(r)} | {r['on_front_effort']} | "
-                f"{r['on_front_metabolic']} |")
+                f"{r['positive_power_W_per_kg']:.4f} | {peaks(r)} | {residuals(r)} | "
+                f"{r['on_front_effort']} | {r['on_front_metabolic']} |")
         if s.get("stages"):
             lines += ["", "Helper solves before the first solve (`stages` in the task's solver "
                       "table; guesses only, not results):", "",
@@ -115,6 +119,17 @@ def markdown(doc: dict) -> str:
 def peaks(row: dict) -> str:
     return ", ".join(f"{k.removesuffix('_peak_torque_Nm')} {v:.0f}" for k, v in row.items()
                      if k.endswith("_peak_torque_Nm")) if row["config"] != "none" else "-"
+
+
+def residuals(row: dict) -> str:
+    """The largest multibody residual force and moment of a solve, with their coordinates."""
+    if "largest_residual_force_N" not in row:
+        return "-"
+    parts = []
+    for kind, unit in (("force", "N"), ("moment", "Nm")):
+        value, where = row[f"largest_residual_{kind}_{unit}"], row[f"largest_residual_{kind}_at"]
+        parts.append(f"{value:.2g} ({where})" if where else "-")
+    return " / ".join(parts)
 
 
 def _f(value) -> str:

@@ -18,6 +18,10 @@ from paretoexo.errors import InputError
 
 CONFIG = "studies/predict_squat.toml"
 CAP = 30.0      # N m, every device joint
+#: The front reports reductions to 0.1 % of the unassisted solve: two solves of one
+#: problem agree when they agree to that (IPOPT's tolerance bounds its optimality
+#: conditions, not the objective).
+REPORTED = 1e-3
 
 
 @pytest.fixture(scope="module")
@@ -146,6 +150,50 @@ def test_tracking_comparison_is_reported(swept):
     assert summary["tracking"][1]["prescribed_from_moco"] == ["hip_r", "knee_r", "ankle_r"]
 
 
+def test_residuals_of_the_solutions_meet_ipopts_tolerance(swept, config):
+    """OpenSim's forward dynamics at each converged solution's states and controls leaves
+    residual generalized forces M (udot_solution - udot_model) within IPOPT's constraint
+    tolerance (N m)."""
+    _, summary = swept
+    tolerance = config.settings.constraint_tolerance
+    for row in summary["rows"]:
+        assert row["success"]
+        assert row["largest_residual_moment_Nm"] <= tolerance, row["label"]
+        assert row["largest_residual_force_N"] == 0.0          # welded pelvis: no translation
+
+
+def test_residual_moves_by_the_actuator_force(squat2d, raw_data, tmp_path):
+    """On the 2D model (no kinematic constraints) with the device, at the grounded guess: a
+    device control raised by du at one mesh point moves that point's residual on that
+    coordinate by exactly -du tau_ref (hand computation: the actuator's generalized force
+    is u tau_ref, and M (udot_model' - udot_model) is that force) and no other residual."""
+    import opensim as osim
+
+    from paretoexo.predict.problem import device_caps
+    from paretoexo.predict.residuals import multibody_residuals
+    from paretoexo.predict.solve import initial_guess, task_study
+    from paretoexo.predict.sweep import load_config
+
+    settings = load_config(CONFIG, "squat2d", data_root=raw_data).settings
+    caps = device_caps(squat2d, {j: 50.0 for j in squat2d.joints})
+    model, _, _, study, solver, _ = task_study(squat2d, caps, settings, tmp_path / "s")
+    assert model.getConstraintSet().getSize() == 0
+    model_file = tmp_path / "model.osim"
+    model.printToXML(str(model_file))
+    guess = initial_guess(squat2d, model, solver, settings)   # the solver lives in study
+    base = multibody_residuals(model_file, guess)
+    control = next(n for n in guess.getControlNames() if n.endswith("exo_knee_l"))
+    values = np.asarray(guess.getControlMat(control), float).ravel()
+    point, du = 7, 0.1
+    values[point] += du
+    guess.setControl(control, osim.Vector(values.tolist()))
+    change = multibody_residuals(model_file, guess).residual - base.residual
+    knee = base.coordinates.index("knee_angle_l")
+    assert change[point, knee] == pytest.approx(-du * squat2d.torque_reference, rel=1e-9)
+    change[point, knee] = 0.0
+    assert np.max(np.abs(change)) < 1e-9 * squat2d.torque_reference
+
+
 @pytest.fixture(scope="module")
 def squat2d(raw_data):
     from paretoexo.predict.sweep import load_config
@@ -209,10 +257,12 @@ def test_grounded_guess_stands_on_the_floor(squat2d, tmp_path):
 def test_task_solver_settings_and_sweep_orders(config, squat2d, tmp_path, raw_data):
     """``[task.NAME.solver]`` overrides ``[solver]`` for that task only (the file's own
     numbers); the continuation order solves every bound from the largest down and the
-    unassisted problem last."""
+    unassisted problem last, the rising order the unassisted problem first and then every
+    bound from the smallest up; the order is not part of a solve's cache key."""
     import tomllib
+    from dataclasses import replace
 
-    from paretoexo.predict.sweep import load_config, sweep_caps
+    from paretoexo.predict.sweep import cache_key, load_config, sweep_caps
 
     doc = tomllib.loads(open(CONFIG).read())
     assert config.settings.num_mesh_intervals == doc["solver"]["num_mesh_intervals"]
@@ -225,6 +275,11 @@ def test_task_solver_settings_and_sweep_orders(config, squat2d, tmp_path, raw_da
     assert labels == [math.inf, 60, 30, 0.0]
     assert [next(iter(c.values())) for c in sweep_caps(squat2d, [30, 0, math.inf])] == \
         [0.0, math.inf, 30]
+    assert [next(iter(c.values())) for c in
+            sweep_caps(squat2d, [60, 0, math.inf, 30, 60], "rising")] == [0.0, 30, 60, math.inf]
+    caps = {j: 30.0 for j in squat2d.joints}
+    assert cache_key(replace(squat2d, sweep_order="rising"), caps, two_d.settings, "linear") \
+        == cache_key(squat2d, caps, two_d.settings, "linear")
     bad = tmp_path / "bad.toml"
     bad.write_text(open(CONFIG).read().replace('guess = "grounded"', 'guess = "straight"'))
     with pytest.raises(InputError, match="task.squat2d.guess"):
@@ -234,8 +289,8 @@ def test_task_solver_settings_and_sweep_orders(config, squat2d, tmp_path, raw_da
 def test_warm_start_reproduces_the_direct_solve(config, swept, tmp_path):
     """The unassisted problem warm-started from the assisted solution (states, controls
     and the implicit mode's accelerations copied) converges to the direct solve's optimum:
-    the same objective within IPOPT's convergence tolerance (relative, the config's
-    ``convergence_tolerance``) and the same end pose."""
+    the same objective and muscle effort to the precision the front reports (0.1 % of the
+    unassisted solve, :data:`REPORTED`) and the same end pose."""
     import opensim as osim
 
     from paretoexo.predict.solve import solve_task
@@ -247,15 +302,17 @@ def test_warm_start_reproduces_the_direct_solve(config, swept, tmp_path):
     previous = osim.MocoTrajectory(str(out / "cache" / f"{assisted_key}.sto"))
     warm, _ = solve_task(config.task, None, config.settings, tmp_path, previous)
     assert warm.success and warm.warm_started, (warm.status, warm.iterations)
-    assert warm.objective == pytest.approx(direct.objective,
-                                           rel=config.settings.convergence_tolerance)
+    assert warm.objective == pytest.approx(direct.objective, rel=REPORTED)
+    assert warm.muscle_effort == pytest.approx(direct.muscle_effort, rel=REPORTED)
     assert warm.pose_error(config.task, "final") < 1e-3
 
 
 def test_staging_settings_are_read_and_checked(tmp_path, raw_data):
-    """The 2D task's helper stages and IPOPT options are the file's own values; a stage
-    without a reserve weight and an IPOPT option that is not a number or a word are errors
-    naming the field; the options reach ``ipopt.opt`` in the solve folder."""
+    """The 2D task's helper stages, IPOPT options and helper settings are the file's own
+    values ("inf": a helper without reserves); a helper solve runs at the ``stage`` table's
+    settings over the task's; a stage without a reserve weight, an IPOPT option that is not
+    a number or a word and a bad helper setting are errors naming the field; the options
+    reach ``ipopt.opt`` in the solve folder."""
     import tomllib
 
     from paretoexo.predict.solve import write_ipopt_options
@@ -263,16 +320,25 @@ def test_staging_settings_are_read_and_checked(tmp_path, raw_data):
 
     doc = tomllib.loads(open(CONFIG).read())["task"]["squat2d"]["solver"]
     settings = load_config(CONFIG, "squat2d", data_root=raw_data).settings
-    assert settings.stages == tuple((s["reserve_weight"], s.get("tracking_weight", 0.0))
+    assert settings.stages == tuple((float(s["reserve_weight"]), s.get("tracking_weight", 0.0))
                                     for s in doc["stages"])
     assert dict(settings.ipopt_options) == doc["ipopt_options"]
+    helper = settings.for_stage()
+    assert helper.max_iterations == doc["stage"]["max_iterations"]
+    assert helper.convergence_tolerance == doc["stage"]["convergence_tolerance"]
+    assert dict(helper.ipopt_options) == doc["stage"]["ipopt_options"]
+    assert helper.num_mesh_intervals == settings.num_mesh_intervals == doc["num_mesh_intervals"]
+    assert settings.convergence_tolerance == doc["convergence_tolerance"]
     write_ipopt_options(tmp_path, settings)
     lines = (tmp_path / "ipopt.opt").read_text().splitlines()
     assert sorted(lines) == sorted(f"{k} {v}" for k, v in doc["ipopt_options"].items())
     text = open(CONFIG).read()
     for old, new, field in (("{reserve_weight = 0.001,", "{", "solver.stages[0]"),
                             ('mu_strategy = "monotone"', "mu_strategy = [1]",
-                             "solver.ipopt_options.mu_strategy")):
+                             "solver.ipopt_options.mu_strategy"),
+                            ("max_iterations = 150", "max_iterations = 0",
+                             "solver.stage.max_iterations"),
+                            ("max_iterations = 150", "stages = []", "solver.stage.stages")):
         bad = tmp_path / "bad.toml"
         bad.write_text(text.replace(old, new, 1))
         with pytest.raises(InputError, match=field.replace("[", r"\[").replace("]", r"\]")):
@@ -282,7 +348,8 @@ def test_staging_settings_are_read_and_checked(tmp_path, raw_data):
 def test_helper_stage_leaves_the_optimum_unchanged(config, swept, tmp_path):
     """A helper solve (reserves on every coordinate, tracking the static guess) before the
     unassisted solve changes only its start: the unassisted solve warm-started from it
-    converges to the direct solve's objective within IPOPT's convergence tolerance."""
+    converges to the direct solve's objective and muscle effort to the precision the front
+    reports (:data:`REPORTED`)."""
     from dataclasses import replace
 
     from paretoexo.predict.sweep import load_result, run_sweep
@@ -297,5 +364,38 @@ def test_helper_stage_leaves_the_optimum_unchanged(config, swept, tmp_path):
     assert [h[0] for h in helpers] == ["unassisted_stage1"]
     (_, result, _, _), = solves
     assert result.success and result.warm_started, (result.status, result.iterations)
-    assert result.objective == pytest.approx(direct.objective,
-                                             rel=config.settings.convergence_tolerance)
+    assert result.objective == pytest.approx(direct.objective, rel=REPORTED)
+    assert result.muscle_effort == pytest.approx(direct.muscle_effort, rel=REPORTED)
+
+
+def test_helper_without_reserves_is_the_task_itself(squat2d, raw_data, tmp_path):
+    """A helper stage with an unaffordable (infinite) reserve weight and no tracking is the
+    task's own MocoStudy, goal for goal and actuator for actuator (the same XML), solved at
+    the helpers' settings; a finite weight adds a reserve on every coordinate the task
+    sets."""
+    from paretoexo.predict.problem import device_caps
+    from paretoexo.predict.solve import reserved_coordinates, task_study
+    from paretoexo.predict.sweep import load_config
+
+    settings = load_config(CONFIG, "squat2d", data_root=raw_data).settings
+    caps = device_caps(squat2d, {j: 0.0 for j in squat2d.joints})
+
+    def study_xml(stage, folder):
+        model, _, _, study, _, used = task_study(squat2d, caps, settings, tmp_path / folder,
+                                                 stage)
+        path = tmp_path / f"{folder}.omoco"
+        study.printToXML(str(path))
+        names = [model.getActuators().get(k).getName()
+                 for k in range(model.getActuators().getSize())]
+        return path.read_text(), names, used
+
+    task_xml, task_names, task_settings = study_xml(None, "task")
+    helper_xml, helper_names, helper_settings = study_xml((math.inf, 0.0), "helper")
+    assert helper_names == task_names and not any(n.startswith("reserve_") for n in task_names)
+    assert helper_settings == settings.for_stage() and task_settings == settings
+    strip = lambda xml: "\n".join(line for line in xml.splitlines()  # noqa: E731
+                                  if "optim_" not in line and "<solver" not in line)
+    assert strip(helper_xml) == strip(task_xml)
+    _, reserve_names, _ = study_xml((1.0, 0.0), "reserves")
+    assert sorted(n for n in reserve_names if n.startswith("reserve_")) == \
+        sorted(f"reserve_{c}" for c in reserved_coordinates(squat2d, settings))

@@ -4,8 +4,10 @@ per-frame QP on every converged predicted motion (:mod:`paretoexo.predict.track`
 
     paretoexo predict CONFIG.toml [--task NAME] [--out DIR] [--cache DIR] [--mesh N]
 
-Writes ``DIR/predict_front.csv`` (one row per solve, :func:`.sweep.front_rows`) and
-``DIR/predict_summary.json`` (the rows, the tracking comparisons, wall times).
+Writes ``DIR/predict_front.csv`` (one row per solve, :func:`.sweep.front_rows`, with the
+largest multibody residual of each solution recomputed by OpenSim,
+:mod:`paretoexo.predict.residuals`) and ``DIR/predict_summary.json`` (the rows, the
+tracking comparisons, wall times).
 """
 from __future__ import annotations
 
@@ -45,6 +47,7 @@ def run_predict(config, out: Path, cache: Path | None = None, log=print) -> dict
     from paretoexo.io.storage import atomic_write_text
     from paretoexo.predict.solve import cap_label
     from paretoexo.predict.sweep import front_rows, run_sweep, write_csv
+    from paretoexo.predict.residuals import multibody_residuals
     from paretoexo.predict.track import compare
 
     out = Path(out)
@@ -53,6 +56,12 @@ def run_predict(config, out: Path, cache: Path | None = None, log=print) -> dict
     helpers = []
     solves = run_sweep(config, cache, out / "work", log=log, stages=helpers)
     rows = front_rows(config.task, solves)
+    models = {}
+    (out / "work").mkdir(parents=True, exist_ok=True)
+    for row, (caps, _, key, _) in zip(rows, solves):
+        models[key] = out / "work" / f"{key}_model.osim"
+        _write_model(config.task, caps, models[key])
+        row.update(residual_columns(multibody_residuals(models[key], cache / f"{key}.sto")))
     write_csv(out / "predict_front.csv", rows)
     tracking = []
     if config.compare_tracking:
@@ -61,8 +70,7 @@ def run_predict(config, out: Path, cache: Path | None = None, log=print) -> dict
             if not result.success:
                 tracking.append({"label": label, "skipped": "the Moco solve did not converge"})
                 continue
-            model_file = out / "work" / f"{key}_model.osim"
-            _write_model(config.task, caps, model_file)
+            model_file = models[key]
             row = compare(config.task, result, model_file, out / "work" / f"track_{label}")
             tracking.append({"label": label, **row})
             log(f"  tracking vs predictive, {label}: activation RMS difference "
@@ -75,6 +83,18 @@ def run_predict(config, out: Path, cache: Path | None = None, log=print) -> dict
     atomic_write_text(out / "predict_summary.json",
                       json.dumps(_json_safe(summary), indent=1, default=str))
     return summary
+
+
+def residual_columns(residuals) -> dict:
+    """A solve's largest multibody residual (:mod:`paretoexo.predict.residuals`) as front
+    columns: force (N) and moment (N m), each with its coordinate; NaN without
+    accelerations in the solution."""
+    out = {}
+    for kind, unit, translational in (("force", "N", True), ("moment", "Nm", False)):
+        value, where, _ = residuals.largest(translational) if residuals else (math.nan, "", 0)
+        out[f"largest_residual_{kind}_{unit}"] = value
+        out[f"largest_residual_{kind}_at"] = where
+    return out
 
 
 def stage_row(label: str, result, key: str, hit: bool) -> dict:

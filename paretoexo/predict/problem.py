@@ -229,8 +229,9 @@ def build_study(task: Task, model, muscles, device, settings: SolverSettings, st
                 reference=None):
     """The MocoStudy (module docstring) and its CasADi solver. ``stage``: a helper solve's
     (reserve weight, tracking weight) (:attr:`SolverSettings.stages`): the model's
-    ``reserve_*`` actuators cost ``reserve weight (u)^2`` and, with a tracking weight, the
-    coordinates track ``reference`` (:func:`add_tracking`)."""
+    ``reserve_*`` actuators cost ``reserve weight (u)^2`` (an infinite weight: the model has
+    none) and, with a tracking weight, the coordinates track ``reference``
+    (:func:`add_tracking`)."""
     import opensim as osim
 
     study = osim.MocoStudy()
@@ -239,7 +240,8 @@ def build_study(task: Task, model, muscles, device, settings: SolverSettings, st
     problem.setModelAsCopy(model)
     problem.setTimeBounds(0.0, task.duration)
     _set_state_info(problem, task, coordinate_paths(model))
-    _add_cost(osim, problem, task, model, muscles, device, stage[0] if stage else 0.0)
+    reserve_weight = stage[0] if stage and math.isfinite(stage[0]) else 0.0
+    _add_cost(osim, problem, task, model, muscles, device, reserve_weight)
     if stage and stage[1] > 0:
         add_tracking(osim, problem, reference, stage[1])
     solver = study.initCasADiSolver()

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 import time as _time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -188,27 +188,37 @@ def write_ipopt_options(workdir: Path, settings: SolverSettings) -> None:
         path.unlink()
 
 
-def solve_task(task: Task, caps, settings: SolverSettings, workdir: Path, previous=None,
-               stage=None):
-    """Solve ``task`` with the device ``caps`` (see :func:`.problem.device_caps`): returns
-    (:class:`PredictResult`, the MocoSolution for warm starts). ``stage``: a helper solve's
-    (reserve weight, tracking weight) of :attr:`SolverSettings.stages`: the task with
-    reserves on its floating base and a term tracking the static guess's coordinates
-    (:func:`.problem.build_study`); None: the task itself."""
-    from paretoexo.opensim.model import working_folder
-
-    workdir = Path(workdir).resolve()
-    workdir.mkdir(parents=True, exist_ok=True)
-    caps = device_caps(task, caps)
-    reserves = reserved_coordinates(task, settings) if stage else ()
-    if stage and settings.stage_max_iterations:
-        settings = replace(settings, max_iterations=settings.stage_max_iterations)
+def task_study(task: Task, caps: dict, settings: SolverSettings, workdir: Path, stage=None):
+    """(model, muscles, device, MocoStudy, solver, settings) of one solve of
+    :func:`solve_task` (``caps`` as :func:`.problem.device_caps` returns them), before its
+    guess is set."""
+    reserves = reserved_coordinates(task, settings) if stage and math.isfinite(stage[0]) else ()
+    if stage:
+        settings = settings.for_stage()
     model, muscles, device = build_model(task, caps, workdir, reserves, settings.reserve_force)
     static = None
     if stage and stage[1] > 0:
         _, solver = build_study(task, model, muscles, device, settings)
         static = initial_guess(task, model, solver, settings)
     study, solver = build_study(task, model, muscles, device, settings, stage, static)
+    return model, muscles, device, study, solver, settings
+
+
+def solve_task(task: Task, caps, settings: SolverSettings, workdir: Path, previous=None,
+               stage=None):
+    """Solve ``task`` with the device ``caps`` (see :func:`.problem.device_caps`): returns
+    (:class:`PredictResult`, the MocoSolution for warm starts). ``stage``: a helper solve's
+    (reserve weight, tracking weight) of :attr:`SolverSettings.stages`, solved at the
+    helpers' settings (:meth:`SolverSettings.for_stage`): the task with reserves
+    (:func:`reserved_coordinates`, none at an infinite weight) and a term tracking the
+    static guess's coordinates (:func:`.problem.build_study`); None: the task itself."""
+    from paretoexo.opensim.model import working_folder
+
+    workdir = Path(workdir).resolve()
+    workdir.mkdir(parents=True, exist_ok=True)
+    caps = device_caps(task, caps)
+    model, muscles, device, study, solver, settings = task_study(task, caps, settings, workdir,
+                                                                 stage)
     solver.setGuess(initial_guess(task, model, solver, settings, previous))
     write_ipopt_options(workdir, settings)
     started = _time.perf_counter()

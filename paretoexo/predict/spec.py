@@ -9,7 +9,7 @@ Angles are given in degrees in the file and held in radians here.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from paretoexo.errors import InputError
@@ -19,7 +19,7 @@ JOINT_COORDINATES = {"hip": "hip_flexion", "knee": "knee_angle", "ankle": "ankle
 PELVIS_MODES = ("welded", "free")
 MUSCLE_COSTS = ("activation", "excitation")
 GUESSES = ("linear", "grounded")
-SWEEP_ORDERS = ("unassisted-first", "continuation")
+SWEEP_ORDERS = ("unassisted-first", "continuation", "rising")
 TRANSCRIPTIONS = ("hermite-simpson", "trapezoidal")
 HESSIANS = ("limited-memory", "exact")
 
@@ -43,17 +43,24 @@ class SolverSettings:
     #: Helper solves before the task's own, each warm-started from the one before and the
     #: task's solve from the last (.sweep.staged_start): ((reserve_weight, tracking_weight),
     #: ...), the cost of the floating base's reserves ``reserve_weight (F / reserve_force)^2``
-    #: and a weight on tracking the static guess's coordinates. Empty: no helper solves.
+    #: (inf: no reserves) and a weight on tracking the static guess's coordinates, each at
+    #: the settings of :meth:`for_stage`. Empty: no helper solves.
     stages: tuple = ()
     reserve_force: float = 100.0    # optimal force of the helper solves' reserves (N, N m)
     reserves: str = "floating"      # the helper solves' reserved coordinates: "floating", "all"
-    stage_max_iterations: int = 0   # IPOPT's iteration limit in a helper solve; 0: max_iterations
+    #: The helper solves' own settings over these ((name, value), ...; ``[...solver.stage]``
+    #: in the file), e.g. (("max_iterations", 150),): a helper is a guess, not a result.
+    stage_solver: tuple = ()
     #: IPOPT options written to ``ipopt.opt`` in the solve folder (IPOPT reads that file),
     #: e.g. (("mu_strategy", "monotone"), ("mu_init", 1e-4)); empty: Moco's defaults.
     ipopt_options: tuple = ()
 
     def record(self) -> dict:
         return dict(self.__dict__)
+
+    def for_stage(self) -> "SolverSettings":
+        """The settings of a helper solve: these with :attr:`stage_solver` over them."""
+        return replace(self, **dict(self.stage_solver))
 
 
 @dataclass(frozen=True)
@@ -84,7 +91,7 @@ class Task:
     mass: float | None = None          # body mass (kg); None: the model's
     guess: str = "linear"              # the static guess: "linear" or "grounded"
     floating: tuple[str, ...] = ("pelvis_tilt", "pelvis_tx", "pelvis_ty")  # tilt, fwd, up
-    sweep_order: str = "unassisted-first"  # or "continuation" (.sweep.sweep_caps)
+    sweep_order: str = "unassisted-first"  # "continuation", "rising" (.sweep.sweep_caps)
     source: str = "<task>"
 
     def actuators(self) -> list[str]:
@@ -95,7 +102,9 @@ class Task:
         return f"{JOINT_COORDINATES[joint]}_{side}"
 
     def record(self) -> dict:
-        doc = {k: v for k, v in self.__dict__.items() if k not in ("source", "model")}
+        """The task as a solve sees it (the sweep's order is not part of a solve)."""
+        doc = {k: v for k, v in self.__dict__.items()
+               if k not in ("source", "model", "sweep_order")}
         doc["model"] = self.model.name
         return doc
 
@@ -170,7 +179,9 @@ def parse_caps(source, field_name, values) -> list[float]:
 
 
 def parse_stages(source, values) -> tuple:
-    """``[{reserve_weight = w, tracking_weight = v}, ...]`` -> ((w, v), ...); w > 0, v >= 0."""
+    """``[{reserve_weight = w, tracking_weight = v}, ...]`` -> ((w, v), ...); w > 0, v >= 0;
+    ``w = "inf"``: reserves that cannot be afforded, i.e. none (the task's own problem at
+    the helpers' settings, :attr:`SolverSettings.stage_solver`)."""
     if not isinstance(values, list):
         raise InputError(source, "solver.stages", f"is {values!r}; expected a list of "
                          "{reserve_weight = ..., tracking_weight = ...} tables")
@@ -181,55 +192,70 @@ def parse_stages(source, values) -> tuple:
                 or "reserve_weight" not in stage:
             raise InputError(source, where, f"is {stage!r}; expected {{reserve_weight = ..., "
                              "tracking_weight = ...}")
-        out.append((_number(source, f"{where}.reserve_weight", stage["reserve_weight"],
-                            positive=True),
+        weight = stage["reserve_weight"]
+        out.append((math.inf if weight == "inf" else
+                    _number(source, f"{where}.reserve_weight", weight, positive=True),
                     _number(source, f"{where}.tracking_weight",
                             stage.get("tracking_weight", 0.0), minimum=0.0)))
     return tuple(out)
 
 
-def parse_ipopt_options(source, doc) -> tuple:
+def parse_ipopt_options(source, doc, where: str = "solver") -> tuple:
     """A table of IPOPT options (name = number or word) -> sorted ((name, value), ...)."""
     if not isinstance(doc, dict):
-        raise InputError(source, "solver.ipopt_options", f"is {doc!r}; expected a table of "
+        raise InputError(source, f"{where}.ipopt_options", f"is {doc!r}; expected a table of "
                          "IPOPT option = value")
     for name, value in doc.items():
         if isinstance(value, bool) or not isinstance(value, (int, float, str)) \
                 or not str(name).replace("_", "").isalnum():
-            raise InputError(source, f"solver.ipopt_options.{name}",
+            raise InputError(source, f"{where}.ipopt_options.{name}",
                              f"is {value!r}; expected a number or a word")
     return tuple(sorted(doc.items()))
 
 
-def solver_settings(source, doc: dict | None) -> SolverSettings:
+def solver_settings(source, doc: dict | None, where: str = "solver") -> SolverSettings:
+    """:class:`SolverSettings` from a ``[solver]`` table (errors name ``where.<field>``);
+    its ``stage`` table holds the helper solves' own settings, checked the same way, each
+    replacing the table's (an ``ipopt_options`` table there replaces the whole table)."""
     doc = dict(doc or {})
-    known = SolverSettings.__dataclass_fields__
+    known = set(SolverSettings.__dataclass_fields__) - {"stage_solver"}
+    stage = doc.pop("stage", None) if where == "solver" else None
+    raw = dict(doc)
     for key in doc:
         if key not in known:
-            raise InputError(source, f"solver.{key}", f"unknown; expected one of "
-                             f"{', '.join(known)}")
+            raise InputError(source, f"{where}.{key}", f"unknown; expected one of "
+                             f"{', '.join(sorted(known | ({'stage'} if where == 'solver' else set())))}")
     if "stages" in doc:
         doc["stages"] = parse_stages(source, doc["stages"])
     if "ipopt_options" in doc:
-        doc["ipopt_options"] = parse_ipopt_options(source, doc["ipopt_options"])
+        doc["ipopt_options"] = parse_ipopt_options(source, doc["ipopt_options"], where)
     s = SolverSettings(**doc)
-    _number(source, "solver.reserve_force", s.reserve_force, positive=True)
-    _choice(source, "solver.reserves", s.reserves, ("floating", "all"))
-    _number(source, "solver.stage_max_iterations", s.stage_max_iterations, minimum=0)
-    _number(source, "solver.num_mesh_intervals", s.num_mesh_intervals, minimum=2)
-    _number(source, "solver.convergence_tolerance", s.convergence_tolerance, positive=True)
-    _number(source, "solver.constraint_tolerance", s.constraint_tolerance, positive=True)
-    _number(source, "solver.max_iterations", s.max_iterations, minimum=1)
-    _number(source, "solver.parallel", s.parallel, minimum=0)
-    _number(source, "solver.print_level", s.print_level, minimum=0)
-    _choice(source, "solver.transcription", s.transcription, TRANSCRIPTIONS)
-    _choice(source, "solver.hessian", s.hessian, HESSIANS)
-    _choice(source, "solver.multibody_dynamics_mode", s.multibody_dynamics_mode,
+    _number(source, f"{where}.reserve_force", s.reserve_force, positive=True)
+    _choice(source, f"{where}.reserves", s.reserves, ("floating", "all"))
+    _number(source, f"{where}.num_mesh_intervals", s.num_mesh_intervals, minimum=2)
+    _number(source, f"{where}.convergence_tolerance", s.convergence_tolerance, positive=True)
+    _number(source, f"{where}.constraint_tolerance", s.constraint_tolerance, positive=True)
+    _number(source, f"{where}.max_iterations", s.max_iterations, minimum=1)
+    _number(source, f"{where}.parallel", s.parallel, minimum=0)
+    _number(source, f"{where}.print_level", s.print_level, minimum=0)
+    _choice(source, f"{where}.transcription", s.transcription, TRANSCRIPTIONS)
+    _choice(source, f"{where}.hessian", s.hessian, HESSIANS)
+    _choice(source, f"{where}.multibody_dynamics_mode", s.multibody_dynamics_mode,
             ("implicit", "explicit"))
-    _choice(source, "solver.sparsity_detection", s.sparsity_detection,
+    _choice(source, f"{where}.sparsity_detection", s.sparsity_detection,
             ("none", "random", "initial-guess"))
-    _choice(source, "solver.finite_difference_scheme", s.finite_difference_scheme,
+    _choice(source, f"{where}.finite_difference_scheme", s.finite_difference_scheme,
             ("forward", "central", "backward"))
+    if stage is not None:
+        if not isinstance(stage, dict):
+            raise InputError(source, f"{where}.stage", f"is {stage!r}; expected a table of "
+                             "solver settings for the helper solves")
+        for key in ("stages", "stage"):
+            if key in stage:
+                raise InputError(source, f"{where}.stage.{key}", "not a helper solve's "
+                                 "setting; expected it in the solver table")
+        checked = solver_settings(source, {**raw, **stage}, f"{where}.stage")
+        s = replace(s, stage_solver=tuple(sorted((k, getattr(checked, k)) for k in stage)))
     return s
 
 

@@ -3,18 +3,20 @@
 maximise the reduction of muscle effort (or of the metabolic rate) subject to device power
 <= epsilon, realised as in the tracking sweep (:mod:`paretoexo.sweep.points`) by bounding
 the actuators' torques: the unassisted solve, then the bounds of ``caps_Nm`` from the
-largest down (or, with the task's ``sweep_order = "continuation"``, the bounds from the
-largest down and the unassisted solve last), each solve warm-started from the previous one
-(its neighbour on the grid).
+largest down (or, with the task's ``sweep_order``, ``"continuation"``: the bounds from the
+largest down and the unassisted solve last; ``"rising"``: the unassisted solve, then the
+bounds from the smallest up), each solve warm-started from the previous one (its
+neighbour on the grid).
 Each solve is scored (:mod:`.solve`) and the non-dominated ones are marked with
 :func:`paretoexo.sweep.pareto.non_dominated` (f1 = reduction in %, maximised; f2 = mean
 positive device power in W/kg, minimised); a solve that did not converge has NaN f1 and
 is never on the front, its status and iterations stay in its row.
 
 Cache: ``<cache>/<key>.npz`` (+ ``<key>.sto``, the MocoSolution used to warm-start the
-next solve), key = sha256 of the model file, the task, the caps, the solver settings, the
-guess (the neighbour's key, or "linear"), the OpenSim version and the source of the
-modules that decide the result (:data:`RESULT_SOURCES`), the scheme of
+next solve), key = sha256 of the model file, the task (not the sweep's order), the caps,
+the solver settings, the guess (the neighbour's key, or "linear"), the OpenSim version and
+the code of the modules that decide the result (:data:`RESULT_SOURCES`, their syntax
+without docstrings: :func:`paretoexo.io.source.source_digest`), the scheme of
 :mod:`paretoexo.verify.run`.
 """
 from __future__ import annotations
@@ -30,6 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from paretoexo.errors import InputError
+from paretoexo.io.source import source_digest
 from paretoexo.io.storage import atomic_write_bytes, atomic_write_text, read_toml, sha256_file
 from paretoexo.predict.solve import PredictResult, cap_label, solve_task
 from paretoexo.predict.spec import SolverSettings, Task, parse_caps, solver_settings, task_from
@@ -90,11 +93,8 @@ def load_config(path, task_name: str | None = None, data_root=None) -> PredictCo
 
 
 def _source_digest() -> str:
-    h = hashlib.sha256()
     package = Path(__file__).resolve().parents[1]
-    for name in RESULT_SOURCES:
-        h.update((package / name).read_bytes())
-    return h.hexdigest()
+    return source_digest(package / name for name in RESULT_SOURCES)
 
 
 def cache_key(task: Task, caps: dict, settings: SolverSettings, guess: str) -> str:
@@ -131,21 +131,24 @@ def sweep_caps(task: Task, caps: list[float], order: str = "unassisted-first") -
     once: ``"unassisted-first"``: unassisted, then every bound from the largest down;
     ``"continuation"``: every bound from the largest down, then unassisted, so that each
     solve starts from the solution with the next looser bound (a continuation in the
-    torque bound, ending at the device held at 0)."""
+    torque bound, ending at the device held at 0); ``"rising"``: unassisted, then every
+    bound from the smallest up, so that each solve starts from the solution with the next
+    tighter bound (ending at the largest, or the ideal device)."""
     unassisted = {j: 0.0 for j in task.joints}
-    bounds = [{j: cap for j in task.joints}
-              for cap in sorted({c for c in caps if c > 0}, reverse=True)]
+    values = sorted({c for c in caps if c > 0}, reverse=(order != "rising"))
+    bounds = [{j: cap for j in task.joints} for cap in values]
     return bounds + [unassisted] if order == "continuation" else [unassisted] + bounds
 
 
 def cached_solve(task: Task, caps: dict, settings: SolverSettings, cache: Path, workdir: Path,
                  previous, previous_key: str, stage=None):
     """One solve through the cache (module docstring): (result, key, hit, trajectory).
-    A helper stage's key adds the stage to the guess's."""
+    A helper stage's key adds the stage to the guess's and has the stage's own settings
+    (:meth:`SolverSettings.for_stage`)."""
     import opensim as osim
 
     guess = previous_key if stage is None else f"{previous_key}+stage{list(stage)}"
-    key = cache_key(task, caps, settings, guess)
+    key = cache_key(task, caps, settings if stage is None else settings.for_stage(), guess)
     npz, sto = cache / f"{key}.npz", cache / f"{key}.sto"
     if npz.is_file() and sto.is_file():
         return load_result(npz), key, True, osim.MocoTrajectory(str(sto))
