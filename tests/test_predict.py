@@ -328,7 +328,9 @@ def test_staging_settings_are_read_and_checked(tmp_path, raw_data):
     assert helper.convergence_tolerance == doc["stage"]["convergence_tolerance"]
     assert dict(helper.ipopt_options) == doc["stage"]["ipopt_options"]
     assert helper.num_mesh_intervals == settings.num_mesh_intervals == doc["num_mesh_intervals"]
-    assert settings.convergence_tolerance == doc["convergence_tolerance"]
+    shared = tomllib.loads(open(CONFIG).read())["solver"]
+    assert settings.convergence_tolerance == doc.get("convergence_tolerance",
+                                                     shared["convergence_tolerance"])
     write_ipopt_options(tmp_path, settings)
     lines = (tmp_path / "ipopt.opt").read_text().splitlines()
     assert sorted(lines) == sorted(f"{k} {v}" for k, v in doc["ipopt_options"].items())

@@ -3,8 +3,8 @@ and see whether the tests notice.
 
 Each mutation replaces one exact piece of source text (it must occur exactly once) with a
 plausible mistake in the computation of a Pareto row, a penalty, the summary over trials, a
-profile file, a prescribed device torque, the tendon balance, the batched compliant sweep or a
-joint reaction. For
+profile file, a prescribed device torque, the tendon balance, the batched compliant sweep, a
+joint reaction, a predictive solve's residual or helper, or a cache key's code digest. For
 each, the tests that guard those outputs run (the fast headline tests, or the mutation's
 own); a mutant is *killed*
 when they fail. The source is always restored, also on Ctrl-C.
@@ -34,6 +34,8 @@ TENDON_TESTS = ["tests/test_tendon.py", "-k", "equilibrium"]
 BATCH_TENDON_TESTS = ["tests/test_tendon.py", "-k", "compliant_batch"]
 END_TENDON_TESTS = ["tests/test_tendon.py", "-k", "end_balances or compliant_batch"]
 LOADS_TESTS = ["tests/test_loads.py", "-k", "joint_reaction_analysis or exact or balances"]
+RESIDUAL_TESTS = ["tests/test_predict.py", "-k", "residual_moves or helper_without"]
+SOURCE_TESTS = ["tests/test_storage.py", "-k", "source_digest"]
 
 #: (name, file, original text, mutated text[, the tests that guard it; default TESTS])
 MUTATIONS = [
@@ -93,6 +95,16 @@ MUTATIONS = [
     ("joint reactions without the muscles' own contribution", "paretoexo/loads/mapping.py",
      "return (self.R0 + np.einsum(\"njkm,nm->njk\", self.A, forces)",
      "return (self.R0 + 0.0 * np.einsum(\"njkm,nm->njk\", self.A, forces)", LOADS_TESTS),
+    ("predictive residual with the accelerations' difference reversed",
+     "paretoexo/predict/residuals.py",
+     "difference.set(j, float(derivatives[i, col]) - c.getAccelerationValue(state))",
+     "difference.set(j, c.getAccelerationValue(state) - float(derivatives[i, col]))",
+     RESIDUAL_TESTS),
+    ("a helper solve without reserves gets reserves", "paretoexo/predict/solve.py",
+     "reserved_coordinates(task, settings) if stage and math.isfinite(stage[0]) else ()",
+     "reserved_coordinates(task, settings) if stage else ()", RESIDUAL_TESTS),
+    ("cache keys hash the docstrings too", "paretoexo/io/source.py",
+     "node.body = _without_docstring(node.body)", "node.body = node.body", SOURCE_TESTS),
 ]
 
 
