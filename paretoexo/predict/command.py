@@ -45,9 +45,9 @@ def run_predict(config, out: Path, cache: Path | None = None, log=print) -> dict
     """The sweep, the front CSV and (optionally) the tracking comparisons; returns the
     summary document written to ``out/predict_summary.json``."""
     from paretoexo.io.storage import atomic_write_text
+    from paretoexo.predict.residuals import multibody_residuals
     from paretoexo.predict.solve import cap_label
     from paretoexo.predict.sweep import front_rows, run_sweep, write_csv
-    from paretoexo.predict.residuals import multibody_residuals
     from paretoexo.predict.track import compare
 
     out = Path(out)

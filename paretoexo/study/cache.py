@@ -1,9 +1,10 @@
 """The simulation cache: one verified ``.npz`` per simulation, keyed by what decides its result.
 
 The key hashes the simulation's inputs (the bundle's bytes, the configuration, the caps, the
-solver and metabolic options), the source of the code that computes a simulation (its syntax, not its
-docstrings or comments: :mod:`paretoexo.io.source`; the bundle reader, the device, solver and energetics, the simulation and its scores: not the
-tables, writers or reports) and the versions of the numerical libraries it runs on. A
+solver and metabolic options), the code that computes a simulation (its syntax, not its
+docstrings or comments, :mod:`paretoexo.io.source`: the bundle reader, the device, solver
+and energetics, the simulation and its scores; not the tables, writers or reports) and the
+versions of the numerical libraries it runs on. A
 point's label is presentation and is not in the key: adding a cap to a grid relabels the
 points but reuses every finished simulation.
 
