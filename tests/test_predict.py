@@ -395,9 +395,130 @@ def test_helper_without_reserves_is_the_task_itself(squat2d, raw_data, tmp_path)
     helper_xml, helper_names, helper_settings = study_xml((math.inf, 0.0), "helper")
     assert helper_names == task_names and not any(n.startswith("reserve_") for n in task_names)
     assert helper_settings == settings.for_stage() and task_settings == settings
+    solver_lines = ("optim_", "<solver", "scale_variables_using_bounds")   # the settings
     strip = lambda xml: "\n".join(line for line in xml.splitlines()  # noqa: E731
-                                  if "optim_" not in line and "<solver" not in line)
+                                  if not any(s in line for s in solver_lines))
     assert strip(helper_xml) == strip(task_xml)
     _, reserve_names, _ = study_xml((1.0, 0.0), "reserves")
     assert sorted(n for n in reserve_names if n.startswith("reserve_")) == \
         sorted(f"reserve_{c}" for c in reserved_coordinates(squat2d, settings))
+
+
+def test_rest_start_is_static_equilibrium_on_the_contacts(squat2d, tmp_path):
+    """``initial_base = "at-rest"``: in the initial pose, at rest, with the base at the
+    tilt and height of :func:`rest_on_contacts` and the joints locked, OpenSim's forward
+    dynamics leaves the base unaccelerated (contacts and gravity in balance); 1 mm higher
+    it falls. The MocoProblem's initial values are these."""
+    from dataclasses import replace
+
+    from paretoexo.predict.problem import (build_model, coordinate_paths, device_caps,
+                                           rest_on_contacts)
+    from paretoexo.predict.solve import task_study
+    from paretoexo.predict.spec import SolverSettings
+
+    task = replace(squat2d, initial_base="at-rest")
+    model, _, _ = build_model(task, device_caps(task, None), tmp_path)
+    rest = rest_on_contacts(task, model)
+    tilt, _, height = task.floating
+    cs = model.getCoordinateSet()
+
+    def base_accelerations(lift=0.0):
+        state = model.initSystem()
+        for k in range(cs.getSize()):
+            c = cs.get(k)
+            value = rest.get(c.getName(), task.initial.get(c.getName(), c.getValue(state)))
+            c.setValue(state, float(value) + (lift if c.getName() == height else 0.0), False)
+            c.setSpeedValue(state, 0.0)
+            if c.getName() not in task.floating:
+                c.setLocked(state, True)
+        model.realizeAcceleration(state)
+        return [cs.get(n).getAccelerationValue(state) for n in task.floating]
+
+    assert np.abs(base_accelerations()) == pytest.approx(0.0, abs=1e-4)   # m/s^2, rad/s^2
+    assert base_accelerations(0.001)[2] < -0.5       # released 1 mm up: falls
+    _, _, _, study, _, _ = task_study(task, device_caps(task, None),
+                                      SolverSettings(num_mesh_intervals=4), tmp_path / "study")
+    phase = study.getProblem().getPhase(0)
+    paths = coordinate_paths(model)
+    for name, value in rest.items():
+        bounds = phase.getStateInfo(f"{paths[name]}/value").getInitialBounds()
+        assert bounds.getLower() == bounds.getUpper() == pytest.approx(value, abs=1e-12)
+
+
+def test_rest_start_errors_name_the_field(squat2d, tmp_path, raw_data):
+    from dataclasses import replace
+
+    from paretoexo.predict.problem import build_model, device_caps, rest_on_contacts
+    from paretoexo.predict.spec import task_from
+
+    doc = {"name": "squat2d", "model": str(squat2d.model), "pelvis": "welded",
+           "duration": 2.0, "joints": ["hip"], "sides": ["r"], "initial_base": "at-rest",
+           "initial": {"hip_flexion_r": 80.0}, "final": {"hip_flexion_r": 0.0}}
+    with pytest.raises(InputError, match="initial_base.*free pelvis"):
+        task_from("squat.toml", doc, raw_data)
+    fixed = replace(squat2d, initial_base="at-rest",
+                    initial=dict(squat2d.initial, pelvis_ty=0.8))
+    model, _, _ = build_model(fixed, device_caps(fixed, None), tmp_path)
+    with pytest.raises(InputError, match=r"initial\.pelvis_ty.*is fixed"):
+        rest_on_contacts(fixed, model)
+
+
+def test_planted_spheres_are_bounded_at_their_initial_position(squat2d, tmp_path, raw_data):
+    """``planted``: the MocoProblem holds each named contact sphere's centre (ground x,
+    evaluated by Moco's own constraint at the initial state) within ``planted_slip`` of
+    where OpenSim puts that sphere at the rest start; unknown spheres and a free initial
+    base are clear errors."""
+    import opensim as osim
+    from dataclasses import replace
+
+    from paretoexo.predict.problem import (build_model, device_caps, pose_at,
+                                           rest_on_contacts)
+    from paretoexo.predict.solve import task_study
+    from paretoexo.predict.spec import SolverSettings, task_from
+
+    task = replace(squat2d, planted=("front_r", "heel_l"), planted_slip=0.004)
+    model, _, _, study, _, _ = task_study(task, device_caps(task, None),
+                                          SolverSettings(num_mesh_intervals=4), tmp_path)
+    rest = rest_on_contacts(task, model)
+    rep = study.getProblem().createRep()
+    state = rep.getModelBase().initSystem()
+    cs = rep.getModelBase().getCoordinateSet()
+    for k in range(cs.getSize()):
+        c = cs.get(k)
+        c.setValue(state, float(rest.get(c.getName(), pose_at(task, c.getName(), "initial",
+                                                              c.getValue(state)))), False)
+    spheres = rep.getModelBase().getContactGeometrySet()
+    phase = study.getProblem().getPhase(0)
+    forward = cs.get(task.floating[1])
+
+    def moco_value(name, shift):
+        """Moco's constraint value (the station's x less the lower bound) with the base
+        moved forward by ``shift``."""
+        base = forward.getValue(state)
+        forward.setValue(state, base + shift, False)
+        rep.getModelBase().realizeVelocity(state)
+        constraint = rep.getPathConstraint(f"planted_{name}")
+        errors = osim.Vector(constraint.getConstraintInfo().getNumEquations(), 0.0)
+        constraint.calcPathConstraintErrors(state, errors)
+        forward.setValue(state, base, False)
+        rep.getModelBase().realizePosition(state)
+        return errors.get(0)
+
+    rep.getModelBase().realizePosition(state)
+    for name in task.planted:
+        sphere = osim.ContactSphere.safeDownCast(spheres.get(name))
+        x0 = sphere.getFrame().findStationLocationInGround(state, sphere.get_location()).get(0)
+        assert moco_value(name, 0.0) == pytest.approx(0.004, abs=1e-12)
+        assert moco_value(name, 0.03) == pytest.approx(0.034, abs=1e-12)   # a slide of 3 cm
+        bound = osim.MocoOutputBoundConstraint.safeDownCast(phase.getPathConstraint(
+            f"planted_{name}"))
+        zero = osim.Vector(1, 0.0)
+        assert bound.getLowerBound().calcValue(zero) == pytest.approx(x0 - 0.004, abs=1e-12)
+        assert bound.getUpperBound().calcValue(zero) == pytest.approx(x0 + 0.004, abs=1e-12)
+    with pytest.raises(InputError, match="contact sphere 'toe_r'"):
+        build_model(replace(task, planted=("toe_r",)), device_caps(task, None), tmp_path)
+    doc = {"model": str(squat2d.model), "pelvis": "free", "duration": 2.0, "joints": ["hip"],
+           "sides": ["r"], "planted": ["front_r"], "initial": {"hip_flexion_r": 80.0},
+           "final": {"hip_flexion_r": 0.0}}
+    with pytest.raises(InputError, match="planted.*at-rest"):
+        task_from("squat.toml", doc, raw_data)

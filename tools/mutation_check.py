@@ -4,10 +4,10 @@ and see whether the tests notice.
 Each mutation replaces one exact piece of source text (it must occur exactly once) with a
 plausible mistake in the computation of a Pareto row, a penalty, the summary over trials, a
 profile file, a prescribed device torque, the tendon balance, the batched compliant sweep, a
-joint reaction, a predictive solve's residual or helper, or a cache key's code digest. For
-each, the tests that guard those outputs run (the fast headline tests, or the mutation's
-own); a mutant is *killed*
-when they fail. The source is always restored, also on Ctrl-C.
+joint reaction, a predictive solve's residual, helper, start at rest or planted feet, or a
+cache key's code digest. For each, the tests that guard those outputs run (the fast
+headline tests, or the mutation's own); a mutant is *killed* when they fail.
+The source is always restored, also on Ctrl-C.
 
     .venv/bin/python tools/mutation_check.py            # every mutation
     .venv/bin/python tools/mutation_check.py --list     # what they are
@@ -36,6 +36,7 @@ END_TENDON_TESTS = ["tests/test_tendon.py", "-k", "end_balances or compliant_bat
 LOADS_TESTS = ["tests/test_loads.py", "-k", "joint_reaction_analysis or exact or balances"]
 RESIDUAL_TESTS = ["tests/test_predict.py", "-k", "residual_moves or helper_without"]
 SOURCE_TESTS = ["tests/test_storage.py", "-k", "source_digest"]
+REST_TESTS = ["tests/test_predict.py", "-k", "rest_start_is or planted"]
 
 #: (name, file, original text, mutated text[, the tests that guard it; default TESTS])
 MUTATIONS = [
@@ -103,6 +104,14 @@ MUTATIONS = [
     ("a helper solve without reserves gets reserves", "paretoexo/predict/solve.py",
      "reserved_coordinates(task, settings) if stage and math.isfinite(stage[0]) else ()",
      "reserved_coordinates(task, settings) if stage else ()", RESIDUAL_TESTS),
+    ("the rest start's tilt left where the pose puts it", "paretoexo/predict/problem.py",
+     "    pose[tilt] = balanced_tilt(model, pose, task.floating,\n",
+     "    pose[tilt] = 0.0 * balanced_tilt(model, pose, task.floating,\n", REST_TESTS),
+    ("the rest start's height not given to the problem", "paretoexo/predict/problem.py",
+     "    _set_state_info(problem, task, coordinate_paths(model), rest)",
+     "    _set_state_info(problem, task, coordinate_paths(model))", REST_TESTS),
+    ("planted feet held in height instead of forward position", "paretoexo/predict/problem.py",
+     "bound.setOutputIndex(0)", "bound.setOutputIndex(1)", REST_TESTS),
     ("cache keys hash the docstrings too", "paretoexo/io/source.py",
      "node.body = _without_docstring(node.body)", "node.body = node.body", SOURCE_TESTS),
 ]

@@ -14,7 +14,10 @@ has no actuator.
 
 Problem. ``MocoProblem.setTimeBounds(0, T)``; ``setStateInfo`` for each coordinate with
 its bounds (Eq. 4), initial and final value (Eq. 8-9; a ``[lo, hi]`` pair leaves the value
-free within it); every speed zero at both ends. Cost (Eq. 2), both terms divided by T
+free within it); every speed zero at both ends; with ``initial_base = "at-rest"`` the
+floating base's initial tilt and height are those at which the initial pose stands at rest
+on the contacts (:func:`rest_on_contacts`), and ``planted`` contact spheres keep their
+initial forward position (:func:`add_planted`). Cost (Eq. 2), both terms divided by T
 (``setDivideByDuration``):
 
     J = (1/T) [ w_a sum_i int a_i^2 dt + w_tau sum_j int (tau_j / tau_ref)^2 dt
@@ -159,9 +162,53 @@ def build_model(task: Task, caps: dict[str, float], workdir: Path, reserves=(),
     muscles = _configure_muscles(osim, model, task)
     device = _add_device(osim, model, task, caps)
     add_reserves(osim, model, reserves, reserve_force)
+    add_planted_stations(osim, model, task.planted)
     model.finalizeConnections()
     model.initSystem()
     return model, muscles, device
+
+
+def add_planted_stations(osim, model, spheres) -> list[str]:
+    """A ``Station`` ``planted_<sphere>`` at the centre of each named ``ContactSphere``, on
+    its frame: the points :func:`add_planted` holds in place."""
+    names = []
+    geometry = model.getContactGeometrySet()
+    for name in spheres:
+        if not geometry.contains(name):
+            raise InputError(model.getName(), f"contact sphere '{name}'", "not in the model; "
+                             "expected one of " + ", ".join(
+                                 geometry.get(k).getName() for k in range(geometry.getSize())))
+        sphere = geometry.get(name)
+        station = osim.Station(osim.PhysicalFrame.safeDownCast(sphere.getFrame()),
+                               sphere.get_location())
+        station.setName(f"planted_{name}")
+        model.addComponent(station)
+        names.append(station.getName())
+    return names
+
+
+def add_planted(osim, problem, task: Task, model, rest: dict) -> None:
+    """Path constraints keeping each planted sphere's centre (:func:`add_planted_stations`)
+    within ``task.planted_slip`` of its forward (ground x) position in the initial state
+    (the initial pose with the base at ``rest``): ``MocoOutputBoundConstraint`` on the
+    station's ``location`` output, index 0."""
+    cs = model.getCoordinateSet()
+    state = model.initSystem()
+    for k in range(cs.getSize()):
+        c = cs.get(k)
+        c.setValue(state, float(rest.get(c.getName(), pose_at(task, c.getName(), "initial",
+                                                              c.getValue(state)))), False)
+    model.realizePosition(state)
+    for name in task.planted:
+        station = osim.Station.safeDownCast(model.getComponent(f"/planted_{name}"))
+        x0 = station.getLocationInGround(state).get(0)
+        bound = osim.MocoOutputBoundConstraint()
+        bound.setName(f"planted_{name}")
+        bound.setOutputPath(f"{station.getAbsolutePathString()}|location")
+        bound.setOutputIndex(0)
+        bound.setLowerBound(osim.Constant(x0 - task.planted_slip))
+        bound.setUpperBound(osim.Constant(x0 + task.planted_slip))
+        problem.addPathConstraint(bound)
 
 
 def coordinate_paths(model) -> dict[str, str]:
@@ -169,14 +216,17 @@ def coordinate_paths(model) -> dict[str, str]:
     return {cs.get(k).getName(): cs.get(k).getAbsolutePathString() for k in range(cs.getSize())}
 
 
-def _set_state_info(problem, task: Task, paths: dict[str, str]) -> None:
-    for name in set(task.initial) | set(task.final) | set(task.bounds):
+def _set_state_info(problem, task: Task, paths: dict[str, str], initial=None) -> None:
+    """Bounds, initial and final values of the coordinates (module docstring); ``initial``
+    ({coordinate: value}) fixes initial values over the task's."""
+    initial = dict(task.initial, **(initial or {}))
+    for name in set(initial) | set(task.final) | set(task.bounds):
         if name not in paths:
             raise InputError(task.source, f"task.{task.name}: coordinate '{name}'",
                              f"not in {task.model.name}; expected one of {', '.join(paths)}")
         lo, hi = task.bounds.get(name, (-math.inf, math.inf))
         args = [f"{paths[name]}/value", [lo, hi]]
-        for pose in (task.initial, task.final):
+        for pose in (initial, task.final):
             value = pose.get(name)
             args.append([] if value is None else list(value) if isinstance(value, tuple)
                         else value)
@@ -239,7 +289,10 @@ def build_study(task: Task, model, muscles, device, settings: SolverSettings, st
     problem = study.updProblem()
     problem.setModelAsCopy(model)
     problem.setTimeBounds(0.0, task.duration)
-    _set_state_info(problem, task, coordinate_paths(model))
+    rest = rest_on_contacts(task, model) if task.initial_base == "at-rest" else None
+    _set_state_info(problem, task, coordinate_paths(model), rest)
+    if task.planted:
+        add_planted(osim, problem, task, model, rest)
     reserve_weight = stage[0] if stage and math.isfinite(stage[0]) else 0.0
     _add_cost(osim, problem, task, model, muscles, device, reserve_weight)
     if stage and stage[1] > 0:
@@ -432,6 +485,41 @@ def _tilt_path(task: Task, model, joints: list[dict], shape, floating) -> np.nda
     start, end = (balanced[k] if isinstance(v, tuple) or v is None else v
                   for k, v in zip((0, -1), fixed))
     return balanced + (start - balanced[0]) * (1 - shape) + (end - balanced[-1]) * shape
+
+
+def rest_on_contacts(task: Task, model) -> dict[str, float]:
+    """{tilt: rad, height: m} of the floating base (``task.floating``) at which the body, in
+    the task's initial joint pose and at rest, stands on its contacts: the tilt that puts
+    the centre of mass above the lowest contact sphere (:func:`balanced_tilt`, within the
+    tilt's bounds, as the grounded guess) and the height at which the contacts carry the
+    body weight (:func:`weight_bearing_depth`). Static equilibrium of the base at t = 0,
+    where a free initial height would let the body start in the air and fall onto its
+    feet. Both must lie in the task's initial ranges."""
+    tilt, _, height = task.floating
+    cs = model.getCoordinateSet()
+    state = model.initSystem()
+    pose = {n: pose_at(task, n, "initial", cs.get(n).getValue(state))
+            for n in coordinate_paths(model) if n not in (tilt, height)}
+    pose[tilt] = balanced_tilt(model, pose, task.floating,
+                               task.bounds.get(tilt, (-math.pi / 2, math.pi / 2)))
+    state = model.initSystem()
+    com_x, contact_x = _grounded_pose(model, state, pose, task.floating)
+    if abs(com_x - contact_x) > 1e-6:
+        raise InputError(task.source, f"task.{task.name}.bounds.{tilt}",
+                         f"no tilt in it puts the centre of mass above the contacts "
+                         f"({1000 * (com_x - contact_x):.1f} mm off at the nearest bound)")
+    rest = {tilt: pose[tilt], height: cs.get(height).getValue(state)}
+    for name, value in rest.items():
+        allowed = task.initial.get(name, (-math.inf, math.inf))
+        if not isinstance(allowed, tuple):
+            raise InputError(task.source, f"task.{task.name}.initial.{name}",
+                             "is fixed; expected a range (or none) with initial_base = "
+                             "'at-rest', which sets it from the statics")
+        if not allowed[0] <= value <= allowed[1]:
+            raise InputError(task.source, f"task.{task.name}.initial.{name}",
+                             f"is [{allowed[0]:g}, {allowed[1]:g}] (SI); the body stands "
+                             f"on its contacts at {value:.4f}")
+    return rest
 
 
 def grounded_path(task: Task, model, time: np.ndarray, floating):

@@ -19,6 +19,7 @@ JOINT_COORDINATES = {"hip": "hip_flexion", "knee": "knee_angle", "ankle": "ankle
 PELVIS_MODES = ("welded", "free")
 MUSCLE_COSTS = ("activation", "excitation")
 GUESSES = ("linear", "grounded")
+INITIAL_BASES = ("free", "at-rest")
 SWEEP_ORDERS = ("unassisted-first", "continuation", "rising")
 TRANSCRIPTIONS = ("hermite-simpson", "trapezoidal")
 HESSIANS = ("limited-memory", "exact")
@@ -91,6 +92,14 @@ class Task:
     mass: float | None = None          # body mass (kg); None: the model's
     guess: str = "linear"              # the static guess: "linear" or "grounded"
     floating: tuple[str, ...] = ("pelvis_tilt", "pelvis_tx", "pelvis_ty")  # tilt, fwd, up
+    #: The floating base's initial tilt and height: "free" (within the task's initial
+    #: ranges) or "at-rest" (the statics of the initial pose standing on the contacts,
+    #: :func:`paretoexo.predict.problem.rest_on_contacts`).
+    initial_base: str = "free"
+    #: Contact spheres whose centres stay within ``planted_slip`` (m) of their initial x:
+    #: the feet neither step nor slide (:func:`paretoexo.predict.problem.add_planted`).
+    planted: tuple[str, ...] = ()
+    planted_slip: float = 0.005
     sweep_order: str = "unassisted-first"  # "continuation", "rising" (.sweep.sweep_caps)
     source: str = "<task>"
 
@@ -277,6 +286,10 @@ def task_from(source, doc: dict, data_root: Path) -> Task:
     sides = tuple(doc.pop("sides"))
     for s in sides:
         _choice(source, f"task.{name}.sides", s, ("r", "l"))
+    planted = doc.pop("planted", [])
+    if not isinstance(planted, list) or not all(isinstance(n, str) for n in planted):
+        raise InputError(source, f"task.{name}.planted", f"is {planted!r}; expected a list "
+                         "of the model's contact sphere names")
     floating = tuple(doc.pop("floating", Task.floating))
     if len(floating) != 3 or not all(isinstance(f, str) for f in floating):
         raise InputError(source, f"task.{name}.floating", f"is {floating!r}; expected the "
@@ -297,11 +310,19 @@ def task_from(source, doc: dict, data_root: Path) -> Task:
                 muscle_cost=_choice(source, f"task.{name}.muscle_cost",
                                     doc.pop("muscle_cost", "activation"), MUSCLE_COSTS),
                 guess=_choice(source, f"task.{name}.guess", doc.pop("guess", "linear"),
-                              GUESSES), floating=floating,
+                              GUESSES), floating=floating, planted=tuple(planted),
+                initial_base=_choice(source, f"task.{name}.initial_base",
+                                     doc.pop("initial_base", "free"), INITIAL_BASES),
                 sweep_order=_choice(source, f"task.{name}.sweep_order",
                                     doc.pop("sweep_order", "unassisted-first"), SWEEP_ORDERS),
                 **{k: _number(source, f"task.{name}.{k}", v, positive=(k in (
                     "torque_reference", "max_isometric_force_scale", "active_width")),
                     minimum=0.0) if k != "passive" else bool(v) for k, v in doc.items()})
+    if task.planted and task.initial_base != "at-rest":
+        raise InputError(source, f"task.{name}.planted", "needs initial_base = 'at-rest' "
+                         "(the initial positions the feet keep)")
+    if task.initial_base == "at-rest" and task.pelvis != "free":
+        raise InputError(source, f"task.{name}.initial_base", "is 'at-rest'; expected a free "
+                         "pelvis (pelvis = \"free\") to stand on the contacts")
     check_pose_in_bounds(task)
     return task
