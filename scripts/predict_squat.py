@@ -52,7 +52,10 @@ project's |tau w| f2). The front: `paretoexo.sweep.pareto.non_dominated` on (red
 +power); a solve that did not converge is never on it and keeps its status. The largest
 residual: OpenSim's forward dynamics at the solution's states and controls against the
 solution's accelerations, M (udot_solution - udot_model) (`paretoexo/predict/residuals.py`),
-largest over the mesh, in N on the pelvis translations and N m on the rotations.
+largest over the mesh, in N on the pelvis translations and N m on the rotations; in explicit
+mode, which has no acceleration variables, udot_solution is the derivative of a cubic
+spline through the solution's speeds, so the residual includes the discretisation (and
+shows accelerations that alternate between mesh points and midpoints).
 
 Tracking vs predictive: the predicted motion becomes a Trial bundle (OpenSim ID with zero
 external forces, rigid-tendon muscle analysis of the task's model with its own muscle

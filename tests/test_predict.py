@@ -194,6 +194,55 @@ def test_residual_moves_by_the_actuator_force(squat2d, raw_data, tmp_path):
     assert np.max(np.abs(change)) < 1e-9 * squat2d.torque_reference
 
 
+
+def test_explicit_mode_residual_uses_the_speeds_derivative(squat2d, raw_data, tmp_path):
+    """Without acceleration variables (Moco's explicit mode) the residual takes the
+    accelerations from a spline through the speeds. For speeds quadratic in time, u = b t +
+    c t^2 (c differing per coordinate), the spline is exact, so the residual equals the
+    implicit-mode residual of the same states and controls carrying the hand-computed
+    accelerations udot = b + 2 c t."""
+    from dataclasses import replace
+
+    import opensim as osim
+
+    from paretoexo.predict.problem import device_caps
+    from paretoexo.predict.residuals import multibody_residuals
+    from paretoexo.predict.solve import initial_guess, task_study
+    from paretoexo.predict.sweep import load_config
+
+    def osim_vector(values):
+        return osim.Vector([float(v) for v in values])
+
+    settings = load_config(CONFIG, "squat2d", data_root=raw_data).settings
+    caps = device_caps(squat2d, {j: 50.0 for j in squat2d.joints})
+    guesses = {}
+    for mode in ("explicit", "implicit"):
+        s = replace(settings, multibody_dynamics_mode=mode)
+        model, _, _, study, solver, _ = task_study(squat2d, caps, s, tmp_path / mode)
+        guesses[mode] = initial_guess(squat2d, model, solver, s)
+    model_file = tmp_path / "model.osim"
+    model.printToXML(str(model_file))
+    explicit, implicit = guesses["explicit"], guesses["implicit"]
+    assert not list(explicit.getDerivativeNames())
+    time = np.asarray(explicit.getTimeMat(), float).ravel()
+    assert np.allclose(time, np.asarray(implicit.getTimeMat(), float).ravel())
+    speeds = [n for n in explicit.getStateNames() if n.endswith("/speed")]
+    for k, name in enumerate(speeds):
+        b, c = 0.3 + 0.1 * k, -0.2 + 0.05 * k
+        for g in (explicit, implicit):
+            g.setState(name, osim_vector(b * time + c * time ** 2))
+        implicit.setDerivative(name.replace("/speed", "/accel"), osim_vector(b + 2 * c * time))
+    for name in explicit.getStateNames():
+        implicit.setState(name, osim_vector(np.asarray(explicit.getStateMat(name)).ravel()))
+    for name in explicit.getControlNames():
+        implicit.setControl(name, osim_vector(np.asarray(explicit.getControlMat(name)).ravel()))
+    spline = multibody_residuals(model_file, explicit)
+    exact = multibody_residuals(model_file, implicit)
+    assert spline.coordinates == exact.coordinates
+    scale = np.max(np.abs(exact.residual))
+    assert scale > 1.0
+    assert np.max(np.abs(spline.residual - exact.residual)) < 1e-9 * scale
+
 @pytest.fixture(scope="module")
 def squat2d(raw_data):
     from paretoexo.predict.sweep import load_config

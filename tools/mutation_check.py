@@ -36,6 +36,7 @@ END_TENDON_TESTS = ["tests/test_tendon.py", "-k", "end_balances or compliant_bat
 LOADS_TESTS = ["tests/test_loads.py", "-k", "joint_reaction_analysis or exact or balances"]
 RESIDUAL_TESTS = ["tests/test_predict.py", "-k", "residual_moves or helper_without"]
 SOURCE_TESTS = ["tests/test_storage.py", "-k", "source_digest"]
+EXPLICIT_TESTS = ["tests/test_predict.py", "-k", "explicit_mode"]
 REST_TESTS = ["tests/test_predict.py", "-k", "rest_start_is or planted"]
 
 #: (name, file, original text, mutated text[, the tests that guard it; default TESTS])
@@ -98,9 +99,12 @@ MUTATIONS = [
      "return (self.R0 + 0.0 * np.einsum(\"njkm,nm->njk\", self.A, forces)", LOADS_TESTS),
     ("predictive residual with the accelerations' difference reversed",
      "paretoexo/predict/residuals.py",
-     "difference.set(j, float(derivatives[i, col]) - c.getAccelerationValue(state))",
-     "difference.set(j, c.getAccelerationValue(state) - float(derivatives[i, col]))",
+     "difference.set(j, float(udot[i, k]) - c.getAccelerationValue(state))",
+     "difference.set(j, c.getAccelerationValue(state) - float(udot[i, k]))",
      RESIDUAL_TESTS),
+    ("explicit-mode residual from a natural spline (zero end curvature)",
+     "paretoexo/predict/residuals.py", "CubicSpline(time, speeds, axis=0)",
+     "CubicSpline(time, speeds, axis=0, bc_type=\"natural\")", EXPLICIT_TESTS),
     ("a helper solve without reserves gets reserves", "paretoexo/predict/solve.py",
      "reserved_coordinates(task, settings) if stage and math.isfinite(stage[0]) else ()",
      "reserved_coordinates(task, settings) if stage else ()", RESIDUAL_TESTS),

@@ -87,11 +87,10 @@ def run_predict(config, out: Path, cache: Path | None = None, log=print) -> dict
 
 def residual_columns(residuals) -> dict:
     """A solve's largest multibody residual (:mod:`paretoexo.predict.residuals`) as front
-    columns: force (N) and moment (N m), each with its coordinate; NaN without
-    accelerations in the solution."""
+    columns: force (N) and moment (N m), each with its coordinate."""
     out = {}
     for kind, unit, translational in (("force", "N", True), ("moment", "Nm", False)):
-        value, where, _ = residuals.largest(translational) if residuals else (math.nan, "", 0)
+        value, where, _ = residuals.largest(translational)
         out[f"largest_residual_{kind}_{unit}"] = value
         out[f"largest_residual_{kind}_at"] = where
     return out

@@ -14,6 +14,13 @@ per coordinate: what the solution's motion needs beyond the forces the model pro
 model with kinematic constraints (the 3-DOF model's patella) both accelerations satisfy
 the constraints, so ``r`` is the part of the solution's residual that moves the model:
 its projection onto the constraints' free directions.
+
+In Moco's explicit mode the solution has no acceleration variables: the collocation
+integrates the model's own accelerations, so at a mesh point they match by construction.
+There ``udot_solution`` is the derivative of a not-a-knot cubic spline through the
+solution's speeds over its whole time grid (mesh points and midpoints), independent of the
+collocation's own interpolant: ``r`` then measures how far the motion, as a smooth curve,
+is from the model's dynamics (discretisation included).
 """
 from __future__ import annotations
 
@@ -21,6 +28,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from scipy.interpolate import CubicSpline
 
 
 @dataclass(frozen=True)
@@ -54,10 +62,10 @@ def _speed_index(state, coordinate) -> int:
     return moved[0]
 
 
-def multibody_residuals(model_file, trajectory) -> Residuals | None:
+def multibody_residuals(model_file, trajectory) -> Residuals:
     """:class:`Residuals` of ``trajectory`` (a MocoTrajectory or its ``.sto``) on the model
-    of ``model_file`` (the model Moco solved); None when the trajectory has no
-    accelerations (explicit mode, where the dynamics are integrated, not constrained)."""
+    of ``model_file`` (the model Moco solved); without accelerations in the trajectory
+    (explicit mode) from the speeds' spline (module docstring)."""
     import opensim as osim
 
     model = osim.Model(str(model_file))
@@ -75,9 +83,12 @@ def multibody_residuals(model_file, trajectory) -> Residuals | None:
     cs = model.getCoordinateSet()
     coordinates = [cs.get(k) for k in range(cs.getSize())]
     accel = [f"{c.getAbsolutePathString()}/accel" for c in coordinates]
-    if not all(a in derivative_names for a in accel):
-        return None
-    accel_cols = [derivative_names.index(a) for a in accel]
+    if all(a in derivative_names for a in accel):
+        udot = derivatives[:, [derivative_names.index(a) for a in accel]]
+    else:
+        speeds = states[:, [state_names.index(f"{c.getAbsolutePathString()}/speed")
+                            for c in coordinates]]
+        udot = CubicSpline(time, speeds, axis=0)(time, 1)
     actuators = model.getActuators()
     control_cols = [control_names.index(actuators.get(k).getAbsolutePathString())
                     for k in range(actuators.getSize())]
@@ -92,8 +103,8 @@ def multibody_residuals(model_file, trajectory) -> Residuals | None:
         model.setControls(state, osim.Vector([float(controls[i, c]) for c in control_cols]))
         model.realizeAcceleration(state)
         difference = osim.Vector(state.getNU(), 0.0)
-        for c, col, j in zip(coordinates, accel_cols, speed):
-            difference.set(j, float(derivatives[i, col]) - c.getAccelerationValue(state))
+        for k, (c, j) in enumerate(zip(coordinates, speed)):
+            difference.set(j, float(udot[i, k]) - c.getAccelerationValue(state))
         force = osim.Vector(state.getNU(), 0.0)
         matter.multiplyByM(state, difference, force)
         residual[i] = [force.get(j) for j in speed]
