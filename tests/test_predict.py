@@ -229,8 +229,7 @@ def test_explicit_mode_residual_uses_the_speeds_derivative(squat2d, raw_data, tm
     speeds = [n for n in explicit.getStateNames() if n.endswith("/speed")]
     for k, name in enumerate(speeds):
         b, c = 0.3 + 0.1 * k, -0.2 + 0.05 * k
-        for g in (explicit, implicit):
-            g.setState(name, osim_vector(b * time + c * time ** 2))
+        explicit.setState(name, osim_vector(b * time + c * time ** 2))
         implicit.setDerivative(name.replace("/speed", "/accel"), osim_vector(b + 2 * c * time))
     for name in explicit.getStateNames():
         implicit.setState(name, osim_vector(np.asarray(explicit.getStateMat(name)).ravel()))
