@@ -55,7 +55,13 @@ solution's accelerations, M (udot_solution - udot_model) (`paretoexo/predict/res
 largest over the mesh, in N on the pelvis translations and N m on the rotations; in explicit
 mode, which has no acceleration variables, udot_solution is the derivative of a cubic
 spline through the solution's speeds, so the residual includes the discretisation (and
-shows accelerations that alternate between mesh points and midpoints).
+shows accelerations that alternate between mesh points and midpoints). Resolved: the same
+residual with the spline's accelerations in either mode (the motion as a smooth curve,
+discretisation included) within the residual guideline of Hicks et al. 2015 at every time
+(pelvis translations 5 % of m g, pelvis tilt 1 % of m g times the centre-of-mass height,
+joints max(1 N m, 5 % of their peak net moment)); the column gives the worst ratio to that
+bound. A converged solve that is not resolved meets the dynamics only at its collocation
+points: its numbers depend on the mesh.
 
 Tracking vs predictive: the predicted motion becomes a Trial bundle (OpenSim ID with zero
 external forces, rigid-tendon muscle analysis of the task's model with its own muscle
@@ -77,15 +83,16 @@ def markdown(doc: dict) -> str:
                   f"intervals)", "", f"Machine: {s.get('machine', doc['machine'])}.", "",
                   "| label | converged | status | iterations | solve s | effort | effort red. % "
                   "| metabolic W/kg | +power W/kg | peak torque N m | largest residual N / N m "
+                  "| resolved (spline residual / guideline) "
                   "| on front (effort) | on front (metabolic) |",
-                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in s["rows"]:
             lines.append(
                 f"| {r['label']} | {r['success']} | {r['status']} | {r['iterations']} | "
                 f"{r['solve_seconds']:.0f} | {r['muscle_effort']:.4f} | "
                 f"{_f(r['effort_reduction_pct'])} | {r['metabolic_W_per_kg']:.3f} | "
                 f"{r['positive_power_W_per_kg']:.4f} | {peaks(r)} | {residuals(r)} | "
-                f"{r['on_front_effort']} | {r['on_front_metabolic']} |")
+                f"{resolved(r)} | {r['on_front_effort']} | {r['on_front_metabolic']} |")
         if s.get("stages"):
             lines += ["", "Helper solves before the first solve (`stages` in the task's solver "
                       "table; guesses only, not results):", "",
@@ -133,6 +140,15 @@ def residuals(row: dict) -> str:
         value, where = row[f"largest_residual_{kind}_{unit}"], row[f"largest_residual_{kind}_at"]
         parts.append(f"{value:.2g} ({where})" if where else "-")
     return " / ".join(parts)
+
+
+def resolved(row: dict) -> str:
+    """Whether the motion as a smooth curve meets the residual guideline: yes/no (the worst
+    ratio of the spline residual to its bound, where)."""
+    if "resolved" not in row:
+        return "-"
+    return (f"{'yes' if row['resolved'] else 'no'} "
+            f"({row['spline_residual_guideline_ratio']:.2g}, {row['spline_residual_worst_at']})")
 
 
 def _f(value) -> str:

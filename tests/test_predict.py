@@ -1,5 +1,5 @@
 """Predictive squat-to-stand with OpenSim Moco (paretoexo.predict) on the Moco squat-to-stand
-example model (3 DOF, 9 muscles, pelvis welded), a coarse mesh.
+example model (3 DOF, 9 muscles, pelvis welded), on a coarse mesh.
 
 References are independent of the code under test: the task's own boundary conditions
 (the end pose), the bounds set on the CoordinateActuators (OpenSim's control bounds),
@@ -24,11 +24,19 @@ CAP = 30.0      # N m, every device joint
 REPORTED = 1e-3
 
 
+#: The tests solve the small task on a coarse mesh, within CI time; the study runs the
+#: config's (its motions are resolved there, the report's mesh study).
+COARSE_MESH = 10
+
+
 @pytest.fixture(scope="module")
 def config(raw_data):
+    from dataclasses import replace
+
     from paretoexo.predict.sweep import load_config
 
-    return load_config(CONFIG, "squat3dof", data_root=raw_data)
+    config = load_config(CONFIG, "squat3dof", data_root=raw_data)
+    return replace(config, settings=replace(config.settings, num_mesh_intervals=COARSE_MESH))
 
 
 @pytest.fixture(scope="module")
@@ -187,11 +195,18 @@ def test_residual_moves_by_the_actuator_force(squat2d, raw_data, tmp_path):
     point, du = 7, 0.1
     values[point] += du
     guess.setControl(control, osim.Vector(values.tolist()))
-    change = multibody_residuals(model_file, guess).residual - base.residual
+    moved = multibody_residuals(model_file, guess)
+    change = moved.residual - base.residual
     knee = base.coordinates.index("knee_angle_l")
     assert change[point, knee] == pytest.approx(-du * squat2d.torque_reference, rel=1e-9)
     change[point, knee] = 0.0
     assert np.max(np.abs(change)) < 1e-9 * squat2d.torque_reference
+    # the net generalized force (actuators off, at the model's accelerations) is the
+    # actuators' own: it rises by du tau_ref on that coordinate at that point, nowhere else
+    net = moved.net - base.net
+    assert net[point, knee] == pytest.approx(du * squat2d.torque_reference, rel=1e-9)
+    net[point, knee] = 0.0
+    assert np.max(np.abs(net)) < 1e-9 * squat2d.torque_reference
 
 
 
@@ -241,6 +256,70 @@ def test_explicit_mode_residual_uses_the_speeds_derivative(squat2d, raw_data, tm
     scale = np.max(np.abs(exact.residual))
     assert scale > 1.0
     assert np.max(np.abs(spline.residual - exact.residual)) < 1e-9 * scale
+    # asked for the speeds' spline, the implicit trajectory's residual is the explicit one's
+    assert np.max(np.abs(multibody_residuals(model_file, implicit, "speeds").residual
+                         - spline.residual)) < 1e-9 * scale
+
+
+def test_residual_guideline_thresholds(squat2d):
+    """The guideline's bounds (Hicks et al. 2015) by hand: 5 % of m g on the base's
+    translations, 1 % of m g times the centre-of-mass height on its rotation, max(1 N m,
+    5 % of the peak net moment) on a joint; the ratio is the worst |r| / bound."""
+    from paretoexo.predict.residuals import Residuals
+
+    r = Residuals(time=np.array([0.0, 1.0]), coordinates=["tilt", "ty", "knee", "toe"],
+                  residual=np.array([[3.0, -20.0, 1.0, 0.5], [-1.0, 5.0, -6.0, 0.0]]),
+                  translational=np.array([False, True, False, False]),
+                  net=np.array([[0.0, 0.0, -80.0, 10.0], [0.0, 0.0, 40.0, -12.0]]),
+                  floating=np.array([True, True, False, False]),
+                  weight_N=600.0, com_height_m=0.9)
+    assert r.thresholds() == pytest.approx([5.4, 30.0, 4.0, 1.0])
+    ratio, where, at = r.guideline_ratio()
+    assert (ratio, where, at) == (pytest.approx(1.5), "knee", 1.0)
+
+
+def test_residual_weight_is_the_models_bodies(squat2d, raw_data, tmp_path):
+    """m g of the residuals is the sum of the bodies' masses in the model file (its XML, not
+    read through OpenSim) times the file's gravity; the device adds no mass."""
+    import xml.etree.ElementTree as ET
+
+    from paretoexo.predict.problem import device_caps
+    from paretoexo.predict.residuals import multibody_residuals
+    from paretoexo.predict.solve import initial_guess, task_study
+    from paretoexo.predict.sweep import load_config
+
+    root = ET.parse(squat2d.model).getroot()
+    mass = sum(float(b.findtext("mass")) for b in root.iter("Body"))
+    element = root.find(".//gravity")                # absent: OpenSim's default, 9.80665
+    gravity = (np.linalg.norm([float(v) for v in element.text.split()])
+               if element is not None else 9.80665)
+    settings = load_config(CONFIG, "squat2d", data_root=raw_data).settings
+    caps = device_caps(squat2d, {j: 50.0 for j in squat2d.joints})
+    model, _, _, study, solver, _ = task_study(squat2d, caps, settings, tmp_path / "s")
+    model_file = tmp_path / "model.osim"
+    model.printToXML(str(model_file))
+    res = multibody_residuals(model_file, initial_guess(squat2d, model, solver, settings))
+    assert res.weight_N == pytest.approx(mass * gravity, rel=1e-12)
+
+
+
+@pytest.mark.parametrize("scheme", ["trapezoidal", "hermite-simpson", "legendre-gauss-3",
+                                    "legendre-gauss-radau-3", "legendre-gauss-radau-5"])
+def test_guess_grid_is_mocos(squat2d, raw_data, scheme, tmp_path):
+    """The static guess has as many times as Moco's own grid for the transcription (the
+    guess Moco's solver creates for the same mesh; the 2D model, without kinematic
+    constraints, takes every scheme)."""
+    from dataclasses import replace
+
+    from paretoexo.predict.problem import device_caps
+    from paretoexo.predict.solve import task_study
+    from paretoexo.predict.sweep import load_config
+
+    settings = replace(load_config(CONFIG, "squat2d", data_root=raw_data).settings,
+                       transcription=scheme, num_mesh_intervals=4)
+    caps = device_caps(squat2d, {j: 0.0 for j in squat2d.joints})
+    _, _, _, study, solver, _ = task_study(squat2d, caps, settings, tmp_path)
+    assert settings.num_grid_points() == solver.createGuess().getNumTimes()
 
 @pytest.fixture(scope="module")
 def squat2d(raw_data):
@@ -313,7 +392,8 @@ def test_task_solver_settings_and_sweep_orders(config, squat2d, tmp_path, raw_da
     from paretoexo.predict.sweep import cache_key, load_config, sweep_caps
 
     doc = tomllib.loads(open(CONFIG).read())
-    assert config.settings.num_mesh_intervals == doc["solver"]["num_mesh_intervals"]
+    assert load_config(CONFIG, "squat3dof", data_root=raw_data).settings.num_mesh_intervals \
+        == doc["solver"]["num_mesh_intervals"]
     two_d = load_config(CONFIG, "squat2d", data_root=raw_data)
     assert two_d.settings.num_mesh_intervals == \
         doc["task"]["squat2d"]["solver"]["num_mesh_intervals"]
@@ -514,8 +594,9 @@ def test_rest_start_errors_name_the_field(squat2d, tmp_path, raw_data):
 def test_planted_spheres_are_bounded_at_their_initial_position(squat2d, tmp_path, raw_data):
     """``planted``: the MocoProblem holds each named contact sphere's centre (ground x,
     evaluated by Moco's own constraint at the initial state) within ``planted_slip`` of
-    where OpenSim puts that sphere at the rest start; unknown spheres and a free initial
-    base are clear errors."""
+    where OpenSim puts that sphere at the rest start, and its height at most the sphere's
+    radius (from the model file) plus ``planted_slip`` above the floor; unknown spheres and
+    a free initial base are clear errors."""
     import opensim as osim
     from dataclasses import replace
 
@@ -539,20 +620,26 @@ def test_planted_spheres_are_bounded_at_their_initial_position(squat2d, tmp_path
     phase = study.getProblem().getPhase(0)
     forward = cs.get(task.floating[1])
 
-    def moco_value(name, shift):
-        """Moco's constraint value (the station's x less the lower bound) with the base
-        moved forward by ``shift``."""
-        base = forward.getValue(state)
-        forward.setValue(state, base + shift, False)
+    up = cs.get(task.floating[2])
+
+    def moco_value(name, shift, coordinate=forward, constraint="planted"):
+        """Moco's constraint value (the planted station's x less the lower bound, or its
+        height for the floor's) with the base moved by ``shift`` along ``coordinate``."""
+        base = coordinate.getValue(state)
+        coordinate.setValue(state, base + shift, False)
         rep.getModelBase().realizeVelocity(state)
-        constraint = rep.getPathConstraint(f"planted_{name}")
-        errors = osim.Vector(constraint.getConstraintInfo().getNumEquations(), 0.0)
-        constraint.calcPathConstraintErrors(state, errors)
-        forward.setValue(state, base, False)
+        path = rep.getPathConstraint(f"{constraint}_{name}")
+        errors = osim.Vector(path.getConstraintInfo().getNumEquations(), 0.0)
+        path.calcPathConstraintErrors(state, errors)
+        coordinate.setValue(state, base, False)
         rep.getModelBase().realizePosition(state)
         return errors.get(0)
 
     rep.getModelBase().realizePosition(state)
+    import xml.etree.ElementTree as ET
+
+    radius = {e.get("name"): float(e.findtext("radius"))
+              for e in ET.parse(squat2d.model).getroot().iter("ContactSphere")}
     for name in task.planted:
         sphere = osim.ContactSphere.safeDownCast(spheres.get(name))
         x0 = sphere.getFrame().findStationLocationInGround(state, sphere.get_location()).get(0)
@@ -563,6 +650,16 @@ def test_planted_spheres_are_bounded_at_their_initial_position(squat2d, tmp_path
         zero = osim.Vector(1, 0.0)
         assert bound.getLowerBound().calcValue(zero) == pytest.approx(x0 - 0.004, abs=1e-12)
         assert bound.getUpperBound().calcValue(zero) == pytest.approx(x0 + 0.004, abs=1e-12)
+        # on the floor: the centre's height at most the radius (the model file's) + slip;
+        # Moco's value is the height less that bound (positive: lifted off)
+        y0 = sphere.getFrame().findStationLocationInGround(state, sphere.get_location()).get(1)
+        above = y0 - radius[name] - 0.004
+        assert moco_value(name, 0.0, up, "on_floor") == pytest.approx(above, abs=1e-12)
+        assert moco_value(name, 0.05, up, "on_floor") == pytest.approx(above + 0.05, abs=1e-12)
+        floor = osim.MocoOutputBoundConstraint.safeDownCast(phase.getPathConstraint(
+            f"on_floor_{name}"))
+        assert floor.getUpperBound().calcValue(zero) == pytest.approx(radius[name] + 0.004,
+                                                                      abs=1e-12)
     with pytest.raises(InputError, match="contact sphere 'toe_r'"):
         build_model(replace(task, planted=("toe_r",)), device_caps(task, None), tmp_path)
     doc = {"model": str(squat2d.model), "pelvis": "free", "duration": 2.0, "joints": ["hip"],

@@ -37,6 +37,8 @@ LOADS_TESTS = ["tests/test_loads.py", "-k", "joint_reaction_analysis or exact or
 RESIDUAL_TESTS = ["tests/test_predict.py", "-k", "residual_moves or helper_without"]
 SOURCE_TESTS = ["tests/test_storage.py", "-k", "source_digest"]
 EXPLICIT_TESTS = ["tests/test_predict.py", "-k", "explicit_mode"]
+GUIDELINE_TESTS = ["tests/test_predict.py", "-k", "guideline"]
+GRID_TESTS = ["tests/test_predict.py", "-k", "grid_is"]
 REST_TESTS = ["tests/test_predict.py", "-k", "rest_start_is or planted"]
 
 #: (name, file, original text, mutated text[, the tests that guard it; default TESTS])
@@ -99,9 +101,23 @@ MUTATIONS = [
      "return (self.R0 + 0.0 * np.einsum(\"njkm,nm->njk\", self.A, forces)", LOADS_TESTS),
     ("predictive residual with the accelerations' difference reversed",
      "paretoexo/predict/residuals.py",
-     "difference.set(j, float(udot[i, k]) - c.getAccelerationValue(state))",
-     "difference.set(j, c.getAccelerationValue(state) - float(udot[i, k]))",
+     "difference.set(j, float(udot[i, k]) - model_udot[k])",
+     "difference.set(j, model_udot[k] - float(udot[i, k]))",
      RESIDUAL_TESTS),
+    ("net generalized force with the actuators left on", "paretoexo/predict/residuals.py",
+     "actuators.get(k).setAppliesForce(state, False)",
+     "actuators.get(k).setAppliesForce(state, True)", RESIDUAL_TESTS),
+    ("the speeds' spline not taken when asked for", "paretoexo/predict/residuals.py",
+     'if accelerations == "solution" and all(', "if all(", EXPLICIT_TESTS),
+    ("the joints' residual bound at 50 % of the peak net moment",
+     "paretoexo/predict/residuals.py", "joint = np.maximum(1.0, 0.05 * peak_net)",
+     "joint = np.maximum(1.0, 0.5 * peak_net)", GUIDELINE_TESTS),
+    ("the planted spheres' floor bound without the radius", "paretoexo/predict/problem.py",
+     "floor.setUpperBound(osim.Constant(radius + task.planted_slip))",
+     "floor.setUpperBound(osim.Constant(task.planted_slip))", REST_TESTS),
+    ("the Radau grid counted like the Gauss grid", "paretoexo/predict/spec.py",
+     "            return n * degree + 1", "            return n * (degree + 1) + 1",
+     GRID_TESTS),
     ("explicit-mode residual from a natural spline (zero end curvature)",
      "paretoexo/predict/residuals.py", "CubicSpline(time, speeds, axis=0)",
      "CubicSpline(time, speeds, axis=0, bc_type=\"natural\")", EXPLICIT_TESTS),

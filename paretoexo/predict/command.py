@@ -5,7 +5,8 @@ per-frame QP on every converged predicted motion (:mod:`paretoexo.predict.track`
     paretoexo predict CONFIG.toml [--task NAME] [--out DIR] [--cache DIR] [--mesh N]
 
 Writes ``DIR/predict_front.csv`` (one row per solve, :func:`.sweep.front_rows`, with the
-largest multibody residual of each solution recomputed by OpenSim,
+largest multibody residual of each solution recomputed by OpenSim at the solution's own
+accelerations and at those of its speeds' spline, with the residual guideline's verdict,
 :mod:`paretoexo.predict.residuals`) and ``DIR/predict_summary.json`` (the rows, the
 tracking comparisons, wall times).
 """
@@ -61,7 +62,9 @@ def run_predict(config, out: Path, cache: Path | None = None, log=print) -> dict
     for row, (caps, _, key, _) in zip(rows, solves):
         models[key] = out / "work" / f"{key}_model.osim"
         _write_model(config.task, caps, models[key])
-        row.update(residual_columns(multibody_residuals(models[key], cache / f"{key}.sto")))
+        trajectory = cache / f"{key}.sto"
+        row.update(residual_columns(multibody_residuals(models[key], trajectory)))
+        row.update(smoothness_columns(multibody_residuals(models[key], trajectory, "speeds")))
     write_csv(out / "predict_front.csv", rows)
     tracking = []
     if config.compare_tracking:
@@ -96,6 +99,24 @@ def residual_columns(residuals) -> dict:
     return out
 
 
+def smoothness_columns(residuals) -> dict:
+    """A solve's residual with the accelerations of the speeds' spline (the motion as a
+    smooth curve, :mod:`paretoexo.predict.residuals`): its largest force and moment, the
+    worst ratio to the residual guideline and ``resolved`` (within it everywhere). A
+    converged solve that is not resolved meets the dynamics only at its collocation points:
+    a coarse mesh, or accelerations alternating between points."""
+    out = {}
+    for kind, unit, translational in (("force", "N", True), ("moment", "Nm", False)):
+        value, where, _ = residuals.largest(translational)
+        out[f"spline_residual_{kind}_{unit}"] = value
+        out[f"spline_residual_{kind}_at"] = where
+    ratio, where, at = residuals.guideline_ratio()
+    out["spline_residual_guideline_ratio"] = ratio
+    out["spline_residual_worst_at"] = f"{where} t={at:.3f} s"
+    out["resolved"] = bool(ratio <= 1.0)
+    return out
+
+
 def stage_row(label: str, result, key: str, hit: bool) -> dict:
     """A helper solve's summary: IPOPT's outcome and the muscle effort of its iterate."""
     return {"label": label, "success": result.success, "status": result.status,
@@ -127,6 +148,10 @@ def run_command(args) -> int:
           f"{config.settings.num_mesh_intervals} mesh intervals", flush=True)
     summary = run_predict(config, out, args.cache)
     failed = [r["label"] for r in summary["rows"] if not r["success"]]
+    coarse = [r["label"] for r in summary["rows"] if r["success"] and not r["resolved"]]
     print(f"wrote {out / 'predict_front.csv'} ({len(summary['rows'])} solves"
-          + (f"; NOT converged: {', '.join(failed)}" if failed else "") + ")")
+          + (f"; NOT converged: {', '.join(failed)}" if failed else "")
+          + (f"; converged but NOT resolved in time (the spline residual exceeds the "
+             f"residual guideline; a finer mesh?): {', '.join(coarse)}" if coarse else "")
+          + ")")
     return 0

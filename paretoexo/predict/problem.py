@@ -17,7 +17,7 @@ its bounds (Eq. 4), initial and final value (Eq. 8-9; a ``[lo, hi]`` pair leaves
 free within it); every speed zero at both ends; with ``initial_base = "at-rest"`` the
 floating base's initial tilt and height are those at which the initial pose stands at rest
 on the contacts (:func:`rest_on_contacts`), and ``planted`` contact spheres keep their
-initial forward position (:func:`add_planted`). Cost (Eq. 2), both terms divided by T
+initial forward position and stay on the floor (:func:`add_planted`). Cost (Eq. 2), both terms divided by T
 (``setDivideByDuration``):
 
     J = (1/T) [ w_a sum_i int a_i^2 dt + w_tau sum_j int (tau_j / tau_ref)^2 dt
@@ -190,8 +190,10 @@ def add_planted_stations(osim, model, spheres) -> list[str]:
 def add_planted(osim, problem, task: Task, model, rest: dict) -> None:
     """Path constraints keeping each planted sphere's centre (:func:`add_planted_stations`)
     within ``task.planted_slip`` of its forward (ground x) position in the initial state
-    (the initial pose with the base at ``rest``): ``MocoOutputBoundConstraint`` on the
-    station's ``location`` output, index 0."""
+    (the initial pose with the base at ``rest``) and on the floor, its lowest point at most
+    ``task.planted_slip`` above it (ground y; the contact's half-space is y = 0): a foot
+    that stays planted neither slides nor lifts off. ``MocoOutputBoundConstraint`` on the
+    station's ``location`` output, indices 0 and 1."""
     cs = model.getCoordinateSet()
     state = model.initSystem()
     for k in range(cs.getSize()):
@@ -209,6 +211,14 @@ def add_planted(osim, problem, task: Task, model, rest: dict) -> None:
         bound.setLowerBound(osim.Constant(x0 - task.planted_slip))
         bound.setUpperBound(osim.Constant(x0 + task.planted_slip))
         problem.addPathConstraint(bound)
+        radius = osim.ContactSphere.safeDownCast(model.getContactGeometrySet().get(name)) \
+            .getRadius()
+        floor = osim.MocoOutputBoundConstraint()
+        floor.setName(f"on_floor_{name}")
+        floor.setOutputPath(f"{station.getAbsolutePathString()}|location")
+        floor.setOutputIndex(1)
+        floor.setUpperBound(osim.Constant(radius + task.planted_slip))
+        problem.addPathConstraint(floor)
 
 
 def coordinate_paths(model) -> dict[str, str]:

@@ -20,7 +20,23 @@ integrates the model's own accelerations, so at a mesh point they match by const
 There ``udot_solution`` is the derivative of a not-a-knot cubic spline through the
 solution's speeds over its whole time grid (mesh points and midpoints), independent of the
 collocation's own interpolant: ``r`` then measures how far the motion, as a smooth curve,
-is from the model's dynamics (discretisation included).
+is from the model's dynamics (discretisation included). ``accelerations="speeds"`` takes
+that spline in the implicit mode too: the solution's own accelerations meet the dynamics at
+the mesh points to IPOPT's tolerance, the spline's show whether the motion between them
+does (a motion whose accelerations alternate in sign from point to point does not).
+
+Guideline (Hicks et al. 2015, J Biomech Eng 137:020905, on residual and reserve actuators):
+the residual of a coordinate is small where it stays within
+* the floating base's translations: 5 % of the peak external force, here the body weight
+  m g (the contacts carry it at rest);
+* the floating base's rotations: 1 % of the centre of mass height (at the last time) times
+  m g;
+* a joint coordinate: max(1 N m, 5 % of its peak net moment), the net moment being the
+  inverse dynamics with every actuator (muscles, device, torque actuators) off and the
+  contacts on, ``M udot + c - g - f_contact``, at the model's own accelerations
+  ``udot_model``: the actuators' generalized force at the solution's states, whichever
+  accelerations the residual takes.
+:meth:`Residuals.guideline_ratio` is the largest |r| / threshold (at most 1: within).
 """
 from __future__ import annotations
 
@@ -39,6 +55,24 @@ class Residuals:
     coordinates: list[str]
     residual: np.ndarray             # (n x c) N or N m
     translational: np.ndarray        # (c,) bool: N (True) or N m
+    net: np.ndarray                  # (n x c) net generalized force, actuators off (N, N m)
+    floating: np.ndarray             # (c,) bool: a coordinate of the joint to ground
+    weight_N: float                  # m g of the model
+    com_height_m: float              # the centre of mass height at the last time
+
+    def thresholds(self) -> np.ndarray:
+        """(c,) the guideline's bound on each coordinate's |r| (module docstring)."""
+        peak_net = np.max(np.abs(self.net), axis=0)
+        joint = np.maximum(1.0, 0.05 * peak_net)
+        base = np.where(self.translational, 0.05 * self.weight_N,
+                        0.01 * self.com_height_m * self.weight_N)
+        return np.where(self.floating, base, joint)
+
+    def guideline_ratio(self) -> tuple[float, str, float]:
+        """(largest |r| / threshold, coordinate, time): within the guideline at most 1."""
+        ratio = np.abs(self.residual) / self.thresholds()
+        i, j = np.unravel_index(np.argmax(ratio), ratio.shape)
+        return float(ratio[i, j]), self.coordinates[j], float(self.time[i])
 
     def largest(self, translational: bool) -> tuple[float, str, float]:
         """(|r| max, coordinate, time) over the translational or rotational coordinates."""
@@ -62,10 +96,18 @@ def _speed_index(state, coordinate) -> int:
     return moved[0]
 
 
-def multibody_residuals(model_file, trajectory) -> Residuals:
+def _on_ground(coordinate) -> bool:
+    """Whether the coordinate's joint hangs from ground (the floating base)."""
+    return coordinate.getJoint().getParentFrame().findBaseFrame().getName() == "ground"
+
+
+def multibody_residuals(model_file, trajectory, accelerations: str = "solution") -> Residuals:
     """:class:`Residuals` of ``trajectory`` (a MocoTrajectory or its ``.sto``) on the model
-    of ``model_file`` (the model Moco solved); without accelerations in the trajectory
-    (explicit mode) from the speeds' spline (module docstring)."""
+    of ``model_file`` (the model Moco solved). ``accelerations``: ``"solution"``, the
+    trajectory's own (implicit mode; without them, explicit mode, the speeds' spline) or
+    ``"speeds"``, always the speeds' spline (module docstring)."""
+    if accelerations not in ("solution", "speeds"):
+        raise ValueError(f"accelerations is {accelerations!r}; expected 'solution' or 'speeds'")
     import opensim as osim
 
     model = osim.Model(str(model_file))
@@ -83,7 +125,7 @@ def multibody_residuals(model_file, trajectory) -> Residuals:
     cs = model.getCoordinateSet()
     coordinates = [cs.get(k) for k in range(cs.getSize())]
     accel = [f"{c.getAbsolutePathString()}/accel" for c in coordinates]
-    if all(a in derivative_names for a in accel):
+    if accelerations == "solution" and all(a in derivative_names for a in accel):
         udot = derivatives[:, [derivative_names.index(a) for a in accel]]
     else:
         speeds = states[:, [state_names.index(f"{c.getAbsolutePathString()}/speed")
@@ -94,7 +136,9 @@ def multibody_residuals(model_file, trajectory) -> Residuals:
                     for k in range(actuators.getSize())]
     speed = [_speed_index(state, c) for c in coordinates]
     matter = model.getMatterSubsystem()
+    inverse = osim.InverseDynamicsSolver(model)
     residual = np.zeros((n, len(coordinates)))
+    net = np.zeros((n, len(coordinates)))
     for i in range(n):
         state.setTime(float(time[i]))
         for k, name in enumerate(state_names):
@@ -102,13 +146,40 @@ def multibody_residuals(model_file, trajectory) -> Residuals:
         model.realizeVelocity(state)
         model.setControls(state, osim.Vector([float(controls[i, c]) for c in control_cols]))
         model.realizeAcceleration(state)
+        model_udot = [c.getAccelerationValue(state) for c in coordinates]
         difference = osim.Vector(state.getNU(), 0.0)
-        for k, (c, j) in enumerate(zip(coordinates, speed)):
-            difference.set(j, float(udot[i, k]) - c.getAccelerationValue(state))
+        for k, j in enumerate(speed):
+            difference.set(j, float(udot[i, k]) - model_udot[k])
         force = osim.Vector(state.getNU(), 0.0)
         matter.multiplyByM(state, difference, force)
         residual[i] = [force.get(j) for j in speed]
+        net[i] = _net_forces(model, state, inverse, model_udot, speed)
+    com_height = float(model.calcMassCenterPosition(state).get(1))
     translational = np.array([c.getMotionType() == osim.Coordinate.Translational
                               for c in coordinates])
     return Residuals(time=time, coordinates=[c.getName() for c in coordinates],
-                     residual=residual, translational=translational)
+                     residual=residual, translational=translational, net=net,
+                     floating=np.array([_on_ground(c) for c in coordinates]),
+                     weight_N=float(model.getTotalMass(state)) * _norm(model.getGravity()),
+                     com_height_m=com_height)
+
+
+def _net_forces(model, state, inverse, udot, speed) -> list[float]:
+    """The inverse dynamics at ``udot`` with every actuator off (contacts and passive
+    forces on): each coordinate's net generalized force, then the actuators back on."""
+    import opensim as osim
+
+    actuators = model.getActuators()
+    for k in range(actuators.getSize()):
+        actuators.get(k).setAppliesForce(state, False)
+    accel = osim.Vector(state.getNU(), 0.0)
+    for k, j in enumerate(speed):
+        accel.set(j, float(udot[k]))
+    tau = inverse.solve(state, accel)
+    for k in range(actuators.getSize()):
+        actuators.get(k).setAppliesForce(state, True)
+    return [tau.get(j) for j in speed]
+
+
+def _norm(vec3) -> float:
+    return float(np.sqrt(sum(vec3.get(k) ** 2 for k in range(3))))

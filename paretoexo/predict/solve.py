@@ -151,7 +151,7 @@ def initial_guess(task: Task, model, solver, settings: SolverSettings, previous=
     guess of ``task.guess``: ``"grounded"`` (:func:`.problem.grounded_guess`, feet on the
     floor, base balanced) or ``"linear"`` (:func:`.problem.linear_guess`; with a free
     pelvis its height puts the feet on the floor at both ends)."""
-    n_times = 2 * int(settings.num_mesh_intervals) + 1
+    n_times = settings.num_grid_points()
     if task.guess == "grounded":
         guess = grounded_guess(task, model, solver, n_times, task.floating)
         return warm_guess(guess, previous) if previous is not None else guess

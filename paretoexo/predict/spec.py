@@ -21,7 +21,11 @@ MUSCLE_COSTS = ("activation", "excitation")
 GUESSES = ("linear", "grounded")
 INITIAL_BASES = ("free", "at-rest")
 SWEEP_ORDERS = ("unassisted-first", "continuation", "rising")
-TRANSCRIPTIONS = ("hermite-simpson", "trapezoidal")
+#: Moco's transcriptions: the Lobatto ones (trapezoidal, Hermite-Simpson) and the
+#: pseudospectral Legendre-Gauss and Legendre-Gauss-Radau of degree 1-9 per mesh interval.
+TRANSCRIPTIONS = (("hermite-simpson", "trapezoidal")
+                  + tuple(f"legendre-gauss-{d}" for d in range(1, 10))
+                  + tuple(f"legendre-gauss-radau-{d}" for d in range(1, 10)))
 HESSIANS = ("limited-memory", "exact")
 
 
@@ -58,6 +62,21 @@ class SolverSettings:
 
     def record(self) -> dict:
         return dict(self.__dict__)
+
+    def num_grid_points(self) -> int:
+        """The times of the transcription's grid over ``num_mesh_intervals`` intervals:
+        trapezoidal N + 1, Hermite-Simpson 2N + 1 (the midpoints), Legendre-Gauss of degree
+        d N (d + 1) + 1 (d interior points), Legendre-Gauss-Radau N d + 1 (the last of its
+        d points is the interval's end)."""
+        n = int(self.num_mesh_intervals)
+        if self.transcription == "trapezoidal":
+            return n + 1
+        if self.transcription == "hermite-simpson":
+            return 2 * n + 1
+        degree = int(self.transcription.rsplit("-", 1)[1])
+        if self.transcription.startswith("legendre-gauss-radau-"):
+            return n * degree + 1
+        return n * (degree + 1) + 1
 
     def for_stage(self) -> "SolverSettings":
         """The settings of a helper solve: these with :attr:`stage_solver` over them."""
@@ -96,8 +115,9 @@ class Task:
     #: ranges) or "at-rest" (the statics of the initial pose standing on the contacts,
     #: :func:`paretoexo.predict.problem.rest_on_contacts`).
     initial_base: str = "free"
-    #: Contact spheres whose centres stay within ``planted_slip`` (m) of their initial x:
-    #: the feet neither step nor slide (:func:`paretoexo.predict.problem.add_planted`).
+    #: Contact spheres whose centres stay within ``planted_slip`` (m) of their initial x
+    #: and whose lowest points stay within it of the floor: the feet neither step, slide
+    #: nor lift off (:func:`paretoexo.predict.problem.add_planted`).
     planted: tuple[str, ...] = ()
     planted_slip: float = 0.005
     sweep_order: str = "unassisted-first"  # "continuation", "rising" (.sweep.sweep_caps)
