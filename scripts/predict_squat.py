@@ -40,7 +40,8 @@ def run_task(name: str, mesh: int | None, out: Path, caps=None, print_level=0,
 
 NOTES = """
 How it is set up (`paretoexo/predict/`): a MocoStudy per solve, MocoCasADiSolver
-(Hermite-Simpson, implicit multibody dynamics, IPOPT with a limited-memory Hessian),
+(the 3-DOF task: Hermite-Simpson collocation, implicit multibody dynamics; the 2D task:
+Legendre-Gauss-Radau collocation, explicit; IPOPT with a limited-memory Hessian),
 DeGrooteFregly muscles with rigid tendons, the device as one CoordinateActuator per joint
 and side (tau = u tau_ref, |tau| <= cap as control bounds), the seed's Eq. 2 cost divided
 by T with the device weighted as the per-frame QP weighs it ((tau / 1000 N m)^2). Scores:
@@ -49,7 +50,8 @@ Umberger2010MuscleMetabolicsProbe (`paretoexo/opensim/probe.py`, not MocoMetabol
 solution's states, W/kg of the model's mass; device power = mean positive mechanical power
 (1/(m T)) int sum max(tau w, 0) dt (the `+power` column; `power_W_per_kg` in the JSON is the
 project's |tau w| f2). The front: `paretoexo.sweep.pareto.non_dominated` on (reduction %,
-+power); a solve that did not converge is never on it and keeps its status. The largest
++power); a solve that did not converge is never on it and keeps its status, nor is one
+whose motion is not resolved (below). The largest
 residual: OpenSim's forward dynamics at the solution's states and controls against the
 solution's accelerations, M (udot_solution - udot_model) (`paretoexo/predict/residuals.py`),
 largest over the mesh, in N on the pelvis translations and N m on the rotations; in explicit

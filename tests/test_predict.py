@@ -124,6 +124,27 @@ def test_front_marks_follow_non_dominance():
     assert list(non_dominated(reduction, power)) == [True, True, False, False]
 
 
+def test_front_is_among_converged_resolved_motions():
+    """Hand-made rows: the front marks the non-dominated rows among those that converged
+    and are resolved; a better row that is not resolved or did not converge is left out
+    (with it, the 50 % row would be dominated), and an unresolved unassisted row leaves
+    no front at all."""
+    from paretoexo.predict.sweep import mark_front
+
+    def row(config, reduction, power, success=True, resolved=True):
+        return {"config": config, "success": success, "resolved": resolved,
+                "effort_reduction_pct": reduction, "metabolic_reduction_pct": reduction,
+                "positive_power_W_per_kg": power}
+
+    rows = [row("none", 0.0, 0.0), row("hip+knee", 50.0, 1.0),
+            row("hip+knee", 60.0, 0.9, resolved=False), row("hip+knee", 70.0, 0.5, False)]
+    marked = mark_front(rows)
+    assert [r["on_front_effort"] for r in marked] == [True, True, False, False]
+    assert [r["on_front_metabolic"] for r in marked] == [True, True, False, False]
+    rows[0]["resolved"] = False
+    assert not any(r["on_front_effort"] for r in mark_front(rows))
+
+
 def test_front_csv_and_cache(swept, config):
     """The CSV has one row per solve with the Pareto-row columns; a second run reads every
     solve from the cache and writes the same rows."""
@@ -136,7 +157,12 @@ def test_front_csv_and_cache(swept, config):
     rows = list(csv.DictReader(open(out / "predict_front.csv")))
     assert [r["label"] for r in rows] == ["unassisted", f"hip{CAP:g}_knee{CAP:g}_ankle{CAP:g}"]
     assert rows[1]["hip_cap_Nm"] == f"{CAP:g}" and rows[0]["hip_cap_Nm"] == ""
-    assert rows[0]["on_front_effort"] == "True"     # zero power: never dominated
+    # on the tests' coarse mesh the motions meet the dynamics only at their collocation
+    # points (the residual guideline's worst ratio 2.3 and 6.6 here, 0.02 and 0.42 on the
+    # study's 80 intervals): not resolved, so not on the front
+    assert [r["resolved"] for r in rows] == ["False", "False"]
+    assert all(float(r["spline_residual_guideline_ratio"]) > 1 for r in rows)
+    assert [r["on_front_effort"] for r in rows] == ["False", "False"]
     assert float(rows[1]["effort_reduction_pct"]) > 0
     again = run_predict(replace(config, caps=[CAP], compare_tracking=False), out,
                         log=lambda *a, **k: None)

@@ -39,6 +39,7 @@ SOURCE_TESTS = ["tests/test_storage.py", "-k", "source_digest"]
 EXPLICIT_TESTS = ["tests/test_predict.py", "-k", "explicit_mode"]
 GUIDELINE_TESTS = ["tests/test_predict.py", "-k", "guideline"]
 GRID_TESTS = ["tests/test_predict.py", "-k", "grid_is"]
+FRONT_TESTS = ["tests/test_predict.py", "-k", "front_is_among"]
 REST_TESTS = ["tests/test_predict.py", "-k", "rest_start_is or planted"]
 
 #: (name, file, original text, mutated text[, the tests that guard it; default TESTS])
@@ -112,6 +113,9 @@ MUTATIONS = [
     ("the joints' residual bound at 50 % of the peak net moment",
      "paretoexo/predict/residuals.py", "joint = np.maximum(1.0, 0.05 * peak_net)",
      "joint = np.maximum(1.0, 0.5 * peak_net)", GUIDELINE_TESTS),
+    ("unresolved motions on the predictive front", "paretoexo/predict/sweep.py",
+     'valid = lambda row: bool(row["success"] and row["resolved"])',
+     'valid = lambda row: bool(row["success"])', FRONT_TESTS),
     ("the planted spheres' floor bound without the radius", "paretoexo/predict/problem.py",
      "floor.setUpperBound(osim.Constant(radius + task.planted_slip))",
      "floor.setUpperBound(osim.Constant(task.planted_slip))", REST_TESTS),

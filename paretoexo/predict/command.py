@@ -48,7 +48,7 @@ def run_predict(config, out: Path, cache: Path | None = None, log=print) -> dict
     from paretoexo.io.storage import atomic_write_text
     from paretoexo.predict.residuals import multibody_residuals
     from paretoexo.predict.solve import cap_label
-    from paretoexo.predict.sweep import front_rows, run_sweep, write_csv
+    from paretoexo.predict.sweep import front_rows, mark_front, run_sweep, write_csv
     from paretoexo.predict.track import compare
 
     out = Path(out)
@@ -65,7 +65,7 @@ def run_predict(config, out: Path, cache: Path | None = None, log=print) -> dict
         trajectory = cache / f"{key}.sto"
         row.update(residual_columns(multibody_residuals(models[key], trajectory)))
         row.update(smoothness_columns(multibody_residuals(models[key], trajectory, "speeds")))
-    write_csv(out / "predict_front.csv", rows)
+    write_csv(out / "predict_front.csv", mark_front(rows))
     tracking = []
     if config.compare_tracking:
         for caps, result, key, _ in solves:

@@ -9,8 +9,9 @@ bounds from the smallest up), each solve warm-started from the previous one (its
 neighbour on the grid).
 Each solve is scored (:mod:`.solve`) and the non-dominated ones are marked with
 :func:`paretoexo.sweep.pareto.non_dominated` (f1 = reduction in %, maximised; f2 = mean
-positive device power in W/kg, minimised); a solve that did not converge has NaN f1 and
-is never on the front, its status and iterations stay in its row.
+positive device power in W/kg, minimised, :func:`mark_front`); a solve that did not
+converge, or whose motion is not resolved in time (:mod:`.residuals`), is never on the
+front, and its status, iterations and residuals stay in its row.
 
 Cache: ``<cache>/<key>.npz`` (+ ``<key>.sto``, the MocoSolution used to warm-start the
 next solve), key = sha256 of the model file, the task (not the sweep's order), the caps,
@@ -211,9 +212,8 @@ def _cap_text(cap: float) -> str:
 def front_rows(task: Task, solves) -> list[dict]:
     """One row per solve with the Pareto-row column conventions where they apply
     (``*_cap_Nm`` empty = uncapped, ``metabolic_reduction_pct`` against the unassisted
-    solve, ``power_W_per_kg`` = f2 of METHOD.md section 5) and the predictive front marks."""
-    from paretoexo.sweep.pareto import non_dominated
-
+    solve, ``power_W_per_kg`` = f2 of METHOD.md section 5); :func:`mark_front` marks the
+    front once the rows say whether each motion is resolved."""
     base = next((r for caps, r, _, _ in solves if not r.actuators), solves[0][1])
     rows = []
     for caps, r, key, hit in solves:
@@ -239,11 +239,24 @@ def front_rows(task: Task, solves) -> list[dict]:
         row["final_pose_error_deg"] = math.degrees(r.pose_error(task, "final"))
         row["cache_key"] = key
         rows.append(row)
+    return rows
+
+
+def mark_front(rows: list[dict]) -> list[dict]:
+    """``on_front_effort`` and ``on_front_metabolic``: the non-dominated rows (reduction
+    maximised, ``positive_power_W_per_kg`` minimised) among those whose solve converged
+    and whose motion is ``resolved`` (:mod:`.residuals`: within the residual guideline
+    between the collocation points too), with an unassisted row that is both; a motion
+    that meets the dynamics only at its collocation points is not a point of the front."""
+    from paretoexo.sweep.pareto import non_dominated
+
+    base = next((row for row in rows if row["config"] == "none"), rows[0])
+    valid = lambda row: bool(row["success"] and row["resolved"])  # noqa: E731
     power = [row["positive_power_W_per_kg"] for row in rows]
     for metric, column in (("effort_reduction_pct", "on_front_effort"),
                            ("metabolic_reduction_pct", "on_front_metabolic")):
-        mask = non_dominated([row[metric] for row in rows], power)
-        for row, on in zip(rows, mask):
+        f1 = [row[metric] if valid(row) and valid(base) else math.nan for row in rows]
+        for row, on in zip(rows, non_dominated(f1, power)):
             row[column] = bool(on)
     return rows
 
