@@ -17,8 +17,8 @@ its bounds (Eq. 4), initial and final value (Eq. 8-9; a ``[lo, hi]`` pair leaves
 free within it); every speed zero at both ends; with ``initial_base = "at-rest"`` the
 floating base's initial tilt and height are those at which the initial pose stands at rest
 on the contacts (:func:`rest_on_contacts`), and ``planted`` contact spheres keep their
-initial forward position and stay on the floor (:func:`add_planted`). Cost (Eq. 2), both terms divided by T
-(``setDivideByDuration``):
+initial forward position and stay on the floor (:func:`add_planted`). Cost (Eq. 2), both
+terms divided by T (``setDivideByDuration``):
 
     J = (1/T) [ w_a sum_i int a_i^2 dt + w_tau sum_j int (tau_j / tau_ref)^2 dt
                 + w_e sum_i int e_i^2 dt + w_m sum_k int u_k^2 dt ]

@@ -251,7 +251,10 @@ def mark_front(rows: list[dict]) -> list[dict]:
     from paretoexo.sweep.pareto import non_dominated
 
     base = next((row for row in rows if row["config"] == "none"), rows[0])
-    valid = lambda row: bool(row["success"] and row["resolved"])  # noqa: E731
+
+    def valid(row) -> bool:
+        return bool(row["success"] and row["resolved"])
+
     power = [row["positive_power_W_per_kg"] for row in rows]
     for metric, column in (("effort_reduction_pct", "on_front_effort"),
                            ("metabolic_reduction_pct", "on_front_metabolic")):
