@@ -233,7 +233,27 @@ def test_residual_moves_by_the_actuator_force(squat2d, raw_data, tmp_path):
     assert net[point, knee] == pytest.approx(du * squat2d.torque_reference, rel=1e-9)
     net[point, knee] = 0.0
     assert np.max(np.abs(net)) < 1e-9 * squat2d.torque_reference
-
+    # and it is the actuators' generalized force, computed the other way: each muscle's
+    # tendon force times its moment arm about the knee, plus the device's u tau_ref
+    check = osim.Model(str(model_file))
+    state = check.initSystem()
+    values = np.asarray(guess.getStatesTrajectoryMat(), float)[point]
+    for name, value in zip(guess.getStateNames(), values):
+        check.setStateVariableValue(state, name, float(value))
+    controls = dict(zip(guess.getControlNames(),
+                        np.asarray(guess.getControlsTrajectoryMat(), float)[point]))
+    actuators = check.getActuators()
+    check.realizeVelocity(state)
+    paths = [actuators.get(k).getAbsolutePathString() for k in range(actuators.getSize())]
+    check.setControls(state, osim.Vector([float(controls[p]) for p in paths]))
+    check.realizeDynamics(state)
+    coordinate = check.getCoordinateSet().get("knee_angle_l")
+    muscles = check.getMuscles()
+    expected = sum(muscles.get(k).computeMomentArm(state, coordinate)
+                   * muscles.get(k).getTendonForce(state) for k in range(muscles.getSize()))
+    expected += float(controls[control]) * squat2d.torque_reference
+    assert abs(expected) > 1.0
+    assert moved.net[point, knee] == pytest.approx(expected, rel=1e-6)
 
 
 def test_explicit_mode_residual_uses_the_speeds_derivative(squat2d, raw_data, tmp_path):
@@ -282,7 +302,13 @@ def test_explicit_mode_residual_uses_the_speeds_derivative(squat2d, raw_data, tm
     scale = np.max(np.abs(exact.residual))
     assert scale > 1.0
     assert np.max(np.abs(spline.residual - exact.residual)) < 1e-9 * scale
-    # asked for the speeds' spline, the implicit trajectory's residual is the explicit one's
+    # asked for the speeds' spline, the implicit trajectory's residual is the explicit one's,
+    # even where its own accelerations are wrong
+    accel = implicit.getDerivativeNames()[0]
+    wrong = np.asarray(implicit.getDerivativeMat(accel), float).ravel() + 5.0
+    implicit.setDerivative(accel, osim_vector(wrong))
+    assert np.max(np.abs(multibody_residuals(model_file, implicit).residual
+                         - spline.residual)) > 1e-3 * scale
     assert np.max(np.abs(multibody_residuals(model_file, implicit, "speeds").residual
                          - spline.residual)) < 1e-9 * scale
 
