@@ -88,14 +88,15 @@ def run_predict(config, out: Path, cache: Path | None = None, log=print) -> dict
     return summary
 
 
-def residual_columns(residuals) -> dict:
+def residual_columns(residuals, prefix: str = "largest_residual") -> dict:
     """A solve's largest multibody residual (:mod:`paretoexo.predict.residuals`) as front
-    columns: force (N) and moment (N m), each with its coordinate."""
+    columns ``<prefix>_force_N`` and ``<prefix>_moment_Nm``, each with its coordinate
+    (``<prefix>_force_at``, ``<prefix>_moment_at``)."""
     out = {}
     for kind, unit, translational in (("force", "N", True), ("moment", "Nm", False)):
         value, where, _ = residuals.largest(translational)
-        out[f"largest_residual_{kind}_{unit}"] = value
-        out[f"largest_residual_{kind}_at"] = where
+        out[f"{prefix}_{kind}_{unit}"] = value
+        out[f"{prefix}_{kind}_at"] = where
     return out
 
 
@@ -105,11 +106,7 @@ def smoothness_columns(residuals) -> dict:
     worst ratio to the residual guideline and ``resolved`` (within it everywhere). A
     converged solve that is not resolved meets the dynamics only at its collocation points:
     a coarse mesh, or accelerations alternating between points."""
-    out = {}
-    for kind, unit, translational in (("force", "N", True), ("moment", "Nm", False)):
-        value, where, _ = residuals.largest(translational)
-        out[f"spline_residual_{kind}_{unit}"] = value
-        out[f"spline_residual_{kind}_at"] = where
+    out = residual_columns(residuals, "spline_residual")
     ratio, where, at = residuals.guideline_ratio()
     out["spline_residual_guideline_ratio"] = ratio
     out["spline_residual_worst_at"] = f"{where} t={at:.3f} s"
