@@ -109,7 +109,7 @@ MUTATIONS = [
      "actuators.get(k).setAppliesForce(state, False)",
      "actuators.get(k).setAppliesForce(state, True)", RESIDUAL_TESTS),
     ("the speeds' spline not taken when asked for", "paretoexo/predict/residuals.py",
-     'if accelerations == "solution" and all(', "if all(", EXPLICIT_TESTS),
+     'if kind == "solution" and all(', "if all(", EXPLICIT_TESTS),
     ("the joints' residual bound at 50 % of the peak net moment",
      "paretoexo/predict/residuals.py", "joint = np.maximum(1.0, 0.05 * peak_net)",
      "joint = np.maximum(1.0, 0.5 * peak_net)", GUIDELINE_TESTS),

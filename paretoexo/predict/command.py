@@ -46,7 +46,7 @@ def run_predict(config, out: Path, cache: Path | None = None, log=print) -> dict
     """The sweep, the front CSV and (optionally) the tracking comparisons; returns the
     summary document written to ``out/predict_summary.json``."""
     from paretoexo.io.storage import atomic_write_text
-    from paretoexo.predict.residuals import multibody_residuals
+    from paretoexo.predict.residuals import multibody_residuals_by
     from paretoexo.predict.solve import cap_label
     from paretoexo.predict.sweep import front_rows, mark_front, run_sweep, write_csv
     from paretoexo.predict.track import compare
@@ -62,9 +62,10 @@ def run_predict(config, out: Path, cache: Path | None = None, log=print) -> dict
     for row, (caps, _, key, _) in zip(rows, solves):
         models[key] = out / "work" / f"{key}_model.osim"
         _write_model(config.task, caps, models[key])
-        trajectory = cache / f"{key}.sto"
-        row.update(residual_columns(multibody_residuals(models[key], trajectory)))
-        row.update(smoothness_columns(multibody_residuals(models[key], trajectory, "speeds")))
+        node, spline = multibody_residuals_by(models[key], cache / f"{key}.sto",
+                                              ("solution", "speeds"))
+        row.update(residual_columns(node))
+        row.update(smoothness_columns(spline))
     write_csv(out / "predict_front.csv", mark_front(rows))
     tracking = []
     if config.compare_tracking:

@@ -106,8 +106,16 @@ def multibody_residuals(model_file, trajectory, accelerations: str = "solution")
     of ``model_file`` (the model Moco solved). ``accelerations``: ``"solution"``, the
     trajectory's own (implicit mode; without them, explicit mode, the speeds' spline) or
     ``"speeds"``, always the speeds' spline (module docstring)."""
-    if accelerations not in ("solution", "speeds"):
-        raise ValueError(f"accelerations is {accelerations!r}; expected 'solution' or 'speeds'")
+    return multibody_residuals_by(model_file, trajectory, (accelerations,))[0]
+
+
+def multibody_residuals_by(model_file, trajectory, accelerations) -> tuple[Residuals, ...]:
+    """:func:`multibody_residuals` for each entry of ``accelerations`` (``"solution"`` or
+    ``"speeds"``), in one pass over the trajectory: the model's forward dynamics and net
+    forces at each point are the same whichever accelerations the residual takes."""
+    for kind in accelerations:
+        if kind not in ("solution", "speeds"):
+            raise ValueError(f"accelerations is {kind!r}; expected 'solution' or 'speeds'")
     import opensim as osim
 
     model = osim.Model(str(model_file))
@@ -125,19 +133,21 @@ def multibody_residuals(model_file, trajectory, accelerations: str = "solution")
     cs = model.getCoordinateSet()
     coordinates = [cs.get(k) for k in range(cs.getSize())]
     accel = [f"{c.getAbsolutePathString()}/accel" for c in coordinates]
-    if accelerations == "solution" and all(a in derivative_names for a in accel):
-        udot = derivatives[:, [derivative_names.index(a) for a in accel]]
-    else:
-        speeds = states[:, [state_names.index(f"{c.getAbsolutePathString()}/speed")
-                            for c in coordinates]]
-        udot = CubicSpline(time, speeds, axis=0)(time, 1)
+    udots = []
+    for kind in accelerations:
+        if kind == "solution" and all(a in derivative_names for a in accel):
+            udots.append(derivatives[:, [derivative_names.index(a) for a in accel]])
+        else:
+            speeds = states[:, [state_names.index(f"{c.getAbsolutePathString()}/speed")
+                                for c in coordinates]]
+            udots.append(CubicSpline(time, speeds, axis=0)(time, 1))
     actuators = model.getActuators()
     control_cols = [control_names.index(actuators.get(k).getAbsolutePathString())
                     for k in range(actuators.getSize())]
     speed = [_speed_index(state, c) for c in coordinates]
     matter = model.getMatterSubsystem()
     inverse = osim.InverseDynamicsSolver(model)
-    residual = np.zeros((n, len(coordinates)))
+    residual = np.zeros((len(udots), n, len(coordinates)))
     net = np.zeros((n, len(coordinates)))
     for i in range(n):
         state.setTime(float(time[i]))
@@ -147,21 +157,23 @@ def multibody_residuals(model_file, trajectory, accelerations: str = "solution")
         model.setControls(state, osim.Vector([float(controls[i, c]) for c in control_cols]))
         model.realizeAcceleration(state)
         model_udot = [c.getAccelerationValue(state) for c in coordinates]
-        difference = osim.Vector(state.getNU(), 0.0)
-        for k, j in enumerate(speed):
-            difference.set(j, float(udot[i, k]) - model_udot[k])
-        force = osim.Vector(state.getNU(), 0.0)
-        matter.multiplyByM(state, difference, force)
-        residual[i] = [force.get(j) for j in speed]
+        for r, udot in enumerate(udots):
+            difference = osim.Vector(state.getNU(), 0.0)
+            for k, j in enumerate(speed):
+                difference.set(j, float(udot[i, k]) - model_udot[k])
+            force = osim.Vector(state.getNU(), 0.0)
+            matter.multiplyByM(state, difference, force)
+            residual[r, i] = [force.get(j) for j in speed]
         net[i] = _net_forces(model, state, inverse, model_udot, speed)
     com_height = float(model.calcMassCenterPosition(state).get(1))
     translational = np.array([c.getMotionType() == osim.Coordinate.Translational
                               for c in coordinates])
-    return Residuals(time=time, coordinates=[c.getName() for c in coordinates],
-                     residual=residual, translational=translational, net=net,
-                     floating=np.array([_on_ground(c) for c in coordinates]),
-                     weight_N=float(model.getTotalMass(state)) * _norm(model.getGravity()),
-                     com_height_m=com_height)
+    floating = np.array([_on_ground(c) for c in coordinates])
+    weight = float(model.getTotalMass(state)) * _norm(model.getGravity())
+    return tuple(Residuals(time=time, coordinates=[c.getName() for c in coordinates],
+                           residual=r, translational=translational, net=net,
+                           floating=floating, weight_N=weight, com_height_m=com_height)
+                 for r in residual)
 
 
 def _net_forces(model, state, inverse, udot, speed) -> list[float]:
