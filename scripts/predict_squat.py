@@ -83,15 +83,16 @@ def markdown(doc: dict) -> str:
     for name, s in doc["tasks"].items():
         lines += [f"## {name} ({s['task']['model']}, {s['solver']['num_mesh_intervals']} mesh "
                   f"intervals)", "", f"Machine: {s.get('machine', doc['machine'])}.", "",
-                  "| label | converged | status | iterations | solve s | effort | effort red. % "
+                  "| label | converged | status | iterations | solve s | mesh | effort "
+                  "| effort red. % "
                   "| metabolic W/kg | +power W/kg | peak torque N m | largest residual N / N m "
                   "| resolved (spline residual / guideline) "
                   "| on front (effort) | on front (metabolic) |",
-                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in s["rows"]:
             lines.append(
                 f"| {r['label']} | {r['success']} | {r['status']} | {r['iterations']} | "
-                f"{r['solve_seconds']:.0f} | {r['muscle_effort']:.4f} | "
+                f"{r['solve_seconds']:.0f} | {mesh(r)} | {r['muscle_effort']:.4f} | "
                 f"{_f(r['effort_reduction_pct'])} | {r['metabolic_W_per_kg']:.3f} | "
                 f"{r['positive_power_W_per_kg']:.4f} | {peaks(r)} | {residuals(r)} | "
                 f"{resolved(r)} | {r['on_front_effort']} | {r['on_front_metabolic']} |")
@@ -126,6 +127,13 @@ def markdown(doc: dict) -> str:
         if s.get("notes"):
             lines += [s["notes"].rstrip(), ""]
     return "\n".join(lines) + "\n"
+
+
+def mesh(row: dict) -> str:
+    """The solve's mesh intervals and its shortest interval (ms)."""
+    if "mesh_intervals" not in row:
+        return "-"
+    return f"{row['mesh_intervals']} ({1000 * row['shortest_interval_s']:.1f} ms)"
 
 
 def peaks(row: dict) -> str:

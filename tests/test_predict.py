@@ -172,6 +172,36 @@ def test_front_csv_and_cache(swept, config):
         [{k: r[k] for k in keep} for r in summary["rows"]]
 
 
+def test_refinement_resolves_the_motion_further(swept, config, tmp_path):
+    """One round of mesh refinement on the tests' coarse unassisted solve (its guideline
+    ratio above 1, :func:`test_front_csv_and_cache`): the intervals where the spline
+    residual exceeds the guideline are split and the solve repeated from the coarse
+    solution; it converges on the finer mesh to a motion closer to the model's dynamics
+    (a smaller worst ratio, OpenSim's forward dynamics on the new solution)."""
+    from dataclasses import replace
+
+    from paretoexo.predict.residuals import multibody_residuals
+    from paretoexo.predict.sweep import mesh_columns, refined_solve, write_model
+
+    out, summary = swept
+    coarse = summary["rows"][0]
+    caps = {j: 0.0 for j in config.task.joints}
+    settings = replace(config.settings, refine_rounds=1)
+    result, key, _, _, refined = refined_solve(config.task, caps, settings, out / "cache",
+                                               tmp_path / "unassisted", None, "linear",
+                                               log=lambda *a, **k: None)
+    assert key != coarse["cache_key"] and result.success and result.warm_started
+    assert refined.num_mesh_intervals > COARSE_MESH == len(np.diff(config.settings
+                                                                   .mesh_points()))
+    columns = mesh_columns(config.task, result.options)
+    assert columns["mesh_intervals"] == refined.num_mesh_intervals
+    assert columns["shortest_interval_s"] < config.task.duration / COARSE_MESH
+    model = write_model(config.task, caps, tmp_path / "model.osim")
+    ratio = multibody_residuals(model, out / "cache" / f"{key}.sto", "speeds") \
+        .guideline_ratio()[0]
+    assert ratio < coarse["spline_residual_guideline_ratio"]
+
+
 def test_tracking_comparison_is_reported(swept):
     """The per-frame QP ran on each predicted motion: its activations are a feasible,
     bounded solution of the same task, and the differences to Moco are numbers."""
@@ -372,6 +402,50 @@ def test_guess_grid_is_mocos(squat2d, raw_data, scheme, tmp_path):
     caps = device_caps(squat2d, {j: 0.0 for j in squat2d.joints})
     _, _, _, study, solver, _ = task_study(squat2d, caps, settings, tmp_path)
     assert settings.num_grid_points() == solver.createGuess().getNumTimes()
+
+
+def test_refined_mesh_reaches_moco(squat2d, raw_data, tmp_path):
+    """A non-uniform mesh (interval ends as fractions of the duration) is the mesh Moco
+    solves on: the guess its solver creates has the transcription's grid over those
+    intervals, the mesh points among its times (Radau: every third time)."""
+    from dataclasses import replace
+
+    from paretoexo.predict.problem import device_caps
+    from paretoexo.predict.solve import task_study
+    from paretoexo.predict.sweep import load_config
+
+    settings = replace(load_config(CONFIG, "squat2d", data_root=raw_data).settings,
+                       transcription="legendre-gauss-radau-3").with_mesh((0.0, 0.1, 0.15, 1.0))
+    caps = device_caps(squat2d, {j: 0.0 for j in squat2d.joints})
+    _, _, _, study, solver, _ = task_study(squat2d, caps, settings, tmp_path)
+    time = np.asarray(solver.createGuess().getTimeMat()).ravel()   # (study kept alive)
+    assert len(time) == settings.num_grid_points() == 3 * 3 + 1
+    np.testing.assert_allclose(time[::3], np.array([0.0, 0.1, 0.15, 1.0]) * squat2d.duration,
+                               atol=1e-12)
+    for bad in ((0.0, 0.5), (0.1, 1.0), (0.0, 0.6, 0.4, 1.0)):
+        with pytest.raises(ValueError, match="mesh"):
+            settings.with_mesh(bad if bad[-1] == 1.0 else bad + (0.9,))
+
+
+def test_refined_mesh_splits_where_not_resolved():
+    """By hand: on a 2 s task with interval ends (0, 0.25, 0.5, 1), i.e. (0, 0.5, 1, 2) s,
+    grid times every 0.25 s, the worst guideline ratios per interval are 20, 3 (at its
+    start, 0.5 s) and 1000, ends included; the first is split into ceil(20^(1/3)) + 1 = 4
+    parts, the second into ceil(3^(1/3)) + 1 = 3, the third into the most parts (8); a
+    mesh within the guideline everywhere is unchanged."""
+    from paretoexo.predict.mesh import interval_errors, refined_mesh
+
+    mesh = np.array([0.0, 0.25, 0.5, 1.0])
+    time = np.array([0.0, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0])
+    ratio = np.array([0.2, 20.0, 3.0, 0.9, 0.3, 1000.0, 0.1, 0.1, 0.1])
+    errors = interval_errors(mesh, 2.0, time, ratio)
+    np.testing.assert_array_equal(errors, [20.0, 3.0, 1000.0])
+    refined = refined_mesh(mesh, errors)
+    np.testing.assert_allclose(refined, np.concatenate(
+        [np.arange(0.0, 0.25, 0.0625), 0.25 + np.arange(3) / 12, 0.5 + np.arange(9) / 16]))
+    np.testing.assert_array_equal(refined_mesh(mesh, [1.0, 0.2, 0.99]), mesh)
+    assert len(refined_mesh(mesh, [27.0, 0.0, 0.0])) == len(mesh) + 3   # 27^(1/3) = 3: 4 parts
+
 
 @pytest.fixture(scope="module")
 def squat2d(raw_data):

@@ -4,8 +4,8 @@ and see whether the tests notice.
 Each mutation replaces one exact piece of source text (it must occur exactly once) with a
 plausible mistake in the computation of a Pareto row, a penalty, the summary over trials, a
 profile file, a prescribed device torque, the tendon balance, the batched compliant sweep, a
-joint reaction, a predictive solve's residual, helper, start at rest or planted feet, or a
-cache key's code digest. For each, the tests that guard those outputs run (the fast
+joint reaction, a predictive solve's residual, helper, start at rest, planted feet or mesh
+refinement, or a cache key's code digest. For each, the tests that guard those outputs run (the fast
 headline tests, or the mutation's own); a mutant is *killed* when they fail.
 The source is always restored, also on Ctrl-C.
 
@@ -41,6 +41,7 @@ GUIDELINE_TESTS = ["tests/test_predict.py", "-k", "guideline"]
 GRID_TESTS = ["tests/test_predict.py", "-k", "grid_is"]
 FRONT_TESTS = ["tests/test_predict.py", "-k", "front_is_among"]
 REST_TESTS = ["tests/test_predict.py", "-k", "rest_start_is or planted"]
+MESH_TESTS = ["tests/test_predict.py", "-k", "refined_mesh"]
 
 #: (name, file, original text, mutated text[, the tests that guard it; default TESTS])
 MUTATIONS = [
@@ -119,6 +120,15 @@ MUTATIONS = [
     ("the planted spheres' floor bound without the radius", "paretoexo/predict/problem.py",
      "floor.setUpperBound(osim.Constant(radius + task.planted_slip))",
      "floor.setUpperBound(osim.Constant(task.planted_slip))", REST_TESTS),
+    ("a refined mesh not given to Moco", "paretoexo/predict/problem.py",
+     "    if settings.mesh:\n        solver.setMesh(", "    if False:\n        solver.setMesh(",
+     MESH_TESTS),
+    ("refinement splits an interval one part too few", "paretoexo/predict/mesh.py",
+     "min(max_split, _parts(error, order) + 1)", "min(max_split, _parts(error, order))",
+     MESH_TESTS),
+    ("refinement judges an interval without its ends", "paretoexo/predict/mesh.py",
+     "inside = (time >= a - tol) & (time <= b + tol)",
+     "inside = (time > a + tol) & (time < b - tol)", MESH_TESTS),
     ("the Radau grid counted like the Gauss grid", "paretoexo/predict/spec.py",
      "            return n * degree + 1", "            return n * (degree + 1) + 1",
      GRID_TESTS),

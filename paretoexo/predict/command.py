@@ -48,7 +48,8 @@ def run_predict(config, out: Path, cache: Path | None = None, log=print) -> dict
     from paretoexo.io.storage import atomic_write_text
     from paretoexo.predict.residuals import multibody_residuals_by
     from paretoexo.predict.solve import cap_label
-    from paretoexo.predict.sweep import front_rows, mark_front, run_sweep, write_csv
+    from paretoexo.predict.sweep import (front_rows, mark_front, run_sweep, write_csv,
+                                         write_model)
     from paretoexo.predict.track import compare
 
     out = Path(out)
@@ -61,7 +62,7 @@ def run_predict(config, out: Path, cache: Path | None = None, log=print) -> dict
     (out / "work").mkdir(parents=True, exist_ok=True)
     for row, (caps, _, key, _) in zip(rows, solves):
         models[key] = out / "work" / f"{key}_model.osim"
-        _write_model(config.task, caps, models[key])
+        write_model(config.task, caps, models[key])
         node, spline = multibody_residuals_by(models[key], cache / f"{key}.sto",
                                               ("solution", "speeds"))
         row.update(residual_columns(node))
@@ -121,14 +122,6 @@ def stage_row(label: str, result, key: str, hit: bool) -> dict:
             "iterations": result.iterations, "objective": result.objective,
             "solve_seconds": round(result.solve_seconds, 3), "cached": hit,
             "muscle_effort": result.muscle_effort, "cache_key": key}
-
-
-def _write_model(task, caps, path: Path) -> None:
-    """The model Moco solved (device included) as a file, for the bundle and the probe."""
-    from paretoexo.predict.problem import build_model, device_caps
-
-    model, _, _ = build_model(task, device_caps(task, caps), path.parent)
-    model.printToXML(str(path))
 
 
 def run_command(args) -> int:

@@ -309,6 +309,8 @@ def build_study(task: Task, model, muscles, device, settings: SolverSettings, st
         add_tracking(osim, problem, reference, stage[1])
     solver = study.initCasADiSolver()
     solver.set_num_mesh_intervals(int(settings.num_mesh_intervals))
+    if settings.mesh:
+        solver.setMesh(osim.StdVectorDouble(list(settings.mesh)))
     solver.set_optim_convergence_tolerance(float(settings.convergence_tolerance))
     solver.set_optim_constraint_tolerance(float(settings.constraint_tolerance))
     solver.set_optim_max_iterations(int(settings.max_iterations))

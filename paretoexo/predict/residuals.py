@@ -68,6 +68,10 @@ class Residuals:
                         0.01 * self.com_height_m * self.weight_N)
         return np.where(self.floating, base, joint)
 
+    def ratio_by_time(self) -> np.ndarray:
+        """(n,) the worst |r| / threshold over the coordinates at each time."""
+        return np.max(np.abs(self.residual) / self.thresholds(), axis=1)
+
     def guideline_ratio(self) -> tuple[float, str, float]:
         """(largest |r| / threshold, coordinate, time): within the guideline at most 1."""
         ratio = np.abs(self.residual) / self.thresholds()

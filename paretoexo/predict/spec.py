@@ -12,6 +12,8 @@ import math
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+import numpy as np
+
 from paretoexo.errors import InputError
 
 #: Joint name -> the model coordinate stem (``<stem>_<side>``) of its CoordinateActuator.
@@ -59,9 +61,30 @@ class SolverSettings:
     #: IPOPT options written to ``ipopt.opt`` in the solve folder (IPOPT reads that file),
     #: e.g. (("mu_strategy", "monotone"), ("mu_init", 1e-4)); empty: Moco's defaults.
     ipopt_options: tuple = ()
+    #: Rounds of mesh refinement after a solve of the sweep whose motion is not resolved
+    #: in time (:func:`paretoexo.predict.sweep.refined_solve`); 0: none.
+    refine_rounds: int = 0
+    #: The mesh as interval ends in fractions of the duration (0, ..., 1), ascending
+    #: (``MocoCasADiSolver.setMesh``), set by mesh refinement, not in a file; empty:
+    #: ``num_mesh_intervals`` equal intervals.
+    mesh: tuple = ()
 
     def record(self) -> dict:
         return dict(self.__dict__)
+
+    def with_mesh(self, mesh) -> "SolverSettings":
+        """These settings on ``mesh`` (interval ends in fractions of the duration)."""
+        mesh = tuple(float(x) for x in mesh)
+        if len(mesh) < 2 or mesh[0] != 0.0 or mesh[-1] != 1.0 \
+                or any(b <= a for a, b in zip(mesh, mesh[1:])):
+            raise ValueError(f"a mesh runs from 0 to 1, ascending; got {mesh[:3]}...{mesh[-3:]}")
+        return replace(self, mesh=mesh, num_mesh_intervals=len(mesh) - 1)
+
+    def mesh_points(self) -> np.ndarray:
+        """The interval ends in fractions of the duration (uniform without :attr:`mesh`)."""
+        if self.mesh:
+            return np.array(self.mesh)
+        return np.linspace(0.0, 1.0, int(self.num_mesh_intervals) + 1)
 
     def num_grid_points(self) -> int:
         """The times of the transcription's grid over ``num_mesh_intervals`` intervals:
@@ -247,7 +270,7 @@ def solver_settings(source, doc: dict | None, where: str = "solver") -> SolverSe
     its ``stage`` table holds the helper solves' own settings, checked the same way, each
     replacing the table's (an ``ipopt_options`` table there replaces the whole table)."""
     doc = dict(doc or {})
-    known = set(SolverSettings.__dataclass_fields__) - {"stage_solver"}
+    known = set(SolverSettings.__dataclass_fields__) - {"stage_solver", "mesh"}
     stage = doc.pop("stage", None) if where == "solver" else None
     raw = dict(doc)
     for key in doc:
@@ -265,6 +288,7 @@ def solver_settings(source, doc: dict | None, where: str = "solver") -> SolverSe
     _number(source, f"{where}.convergence_tolerance", s.convergence_tolerance, positive=True)
     _number(source, f"{where}.constraint_tolerance", s.constraint_tolerance, positive=True)
     _number(source, f"{where}.max_iterations", s.max_iterations, minimum=1)
+    _number(source, f"{where}.refine_rounds", s.refine_rounds, minimum=0)
     _number(source, f"{where}.parallel", s.parallel, minimum=0)
     _number(source, f"{where}.print_level", s.print_level, minimum=0)
     _choice(source, f"{where}.transcription", s.transcription, TRANSCRIPTIONS)

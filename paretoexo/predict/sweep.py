@@ -103,8 +103,10 @@ def cache_key(task: Task, caps: dict, settings: SolverSettings, guess: str) -> s
 
     doc = {"model": sha256_file(task.model), "task": task.record(),
            "caps": {j: ("inf" if math.isinf(c) else c) for j, c in caps.items()},
+           # how much IPOPT prints, and whether a later solve refines the mesh, decide
+           # nothing about this solve
            "solver": {k: v for k, v in settings.record().items()
-                      if k != "print_level"},      # how much IPOPT prints decides nothing
+                      if k not in ("print_level", "refine_rounds")},
            "guess": guess, "opensim": osim.GetVersion(),
            "code": _source_digest()}
     return hashlib.sha256(json.dumps(doc, sort_keys=True, default=str).encode()).hexdigest()[:32]
@@ -184,21 +186,68 @@ def staged_start(config: PredictConfig, caps: dict, cache: Path, workdir: Path, 
     return rows, previous, previous_key
 
 
+def write_model(task: Task, caps: dict, path: Path) -> Path:
+    """The model Moco solved (device included) as a file, for the residuals, the bundle
+    and the probe."""
+    from paretoexo.predict.problem import build_model, device_caps
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    model, _, _ = build_model(task, device_caps(task, caps), path.parent)
+    model.printToXML(str(path))
+    return path
+
+
+def refined_solve(task: Task, caps: dict, settings: SolverSettings, cache: Path,
+                  workdir: Path, previous, previous_key: str, log=print):
+    """:func:`cached_solve`, then while the converged motion is not resolved in time (its
+    spline residual beyond the guideline, :mod:`.residuals`), up to
+    ``settings.refine_rounds`` times: the mesh split where it is not
+    (:func:`paretoexo.predict.mesh.refined_mesh`) and the solve repeated from the last
+    solution. Returns (result, key, hit, trajectory, settings of the last solve)."""
+    from paretoexo.predict.mesh import interval_errors, refined_mesh
+    from paretoexo.predict.residuals import multibody_residuals
+
+    label = cap_label(caps)
+    result, key, hit, trajectory = cached_solve(task, caps, settings, cache, workdir,
+                                                previous, previous_key)
+    for k in range(int(settings.refine_rounds)):
+        if not result.success:
+            break
+        model = write_model(task, caps, Path(workdir) / f"{key}_model.osim")
+        spline = multibody_residuals(model, cache / f"{key}.sto", "speeds")
+        ratio = spline.ratio_by_time()
+        if ratio.max() <= 1.0:
+            break
+        errors = interval_errors(settings.mesh_points(), task.duration, spline.time, ratio)
+        settings = settings.with_mesh(refined_mesh(settings.mesh_points(), errors))
+        log(f"  {label}: not resolved (guideline ratio {ratio.max():.1f} at "
+            f"t = {spline.time[ratio.argmax()]:.3f} s); refined to "
+            f"{settings.num_mesh_intervals} mesh intervals", flush=True)
+        result, key, hit, trajectory = cached_solve(task, caps, settings, cache,
+                                                    Path(workdir).with_name(
+                                                        f"{Path(workdir).name}_mesh{k + 1}"),
+                                                    trajectory, key)
+    return result, key, hit, trajectory, settings
+
+
 def run_sweep(config: PredictConfig, cache: Path, workdir: Path, log=print, stages=None):
-    """Every solve of the sweep (cached, warm-started): a list of (caps, result, key, hit).
-    The first solve starts from the helper solves of :func:`staged_start`; their rows are
-    appended to ``stages`` when given."""
+    """Every solve of the sweep (cached, warm-started, its mesh refined where its motion
+    is not resolved, :func:`refined_solve`): a list of (caps, result, key, hit). Each
+    solve starts from the previous one's solution on its mesh. The first starts from the
+    helper solves of :func:`staged_start`; their rows are appended to ``stages`` when
+    given."""
     cache, workdir = Path(cache), Path(workdir)
     cache.mkdir(parents=True, exist_ok=True)
     out, previous, previous_key = [], None, "linear"
+    settings = config.settings
     for caps in sweep_caps(config.task, config.caps, config.task.sweep_order):
         if previous is None:
             helpers, previous, previous_key = staged_start(config, caps, cache, workdir, log)
             if stages is not None:
                 stages.extend(helpers)
         label = cap_label(caps)
-        result, key, hit, trajectory = cached_solve(config.task, caps, config.settings, cache,
-                                                    workdir / label, previous, previous_key)
+        result, key, hit, trajectory, settings = refined_solve(
+            config.task, caps, settings, cache, workdir / label, previous, previous_key, log)
         _log_solve(log, label, result, hit)
         out.append((caps, result, key, hit))
         previous, previous_key = trajectory, key
@@ -237,9 +286,19 @@ def front_rows(task: Task, solves) -> list[dict]:
             "power_W_per_kg": r.power_W_per_kg})
         row.update({f"{j}_peak_torque_Nm": r.peak_torque(j) for j in task.joints})
         row["final_pose_error_deg"] = math.degrees(r.pose_error(task, "final"))
+        row.update(mesh_columns(task, r.options))
         row["cache_key"] = key
         rows.append(row)
     return rows
+
+
+def mesh_columns(task: Task, options: dict) -> dict:
+    """The mesh a solve ran on (its settings' record): ``mesh_intervals`` and
+    ``shortest_interval_s``, refined where the motion needed it (:func:`refined_solve`)."""
+    mesh = options.get("mesh") or ()
+    intervals = int(options["num_mesh_intervals"])
+    shortest = float(np.min(np.diff(mesh))) if len(mesh) > 1 else 1.0 / intervals
+    return {"mesh_intervals": intervals, "shortest_interval_s": shortest * task.duration}
 
 
 def mark_front(rows: list[dict]) -> list[dict]:
