@@ -447,6 +447,60 @@ def test_refined_mesh_splits_where_not_resolved():
     assert len(refined_mesh(mesh, [27.0, 0.0, 0.0])) == len(mesh) + 3   # 27^(1/3) = 3: 4 parts
 
 
+@pytest.mark.parametrize("cap", [0.0, 30.0])
+def test_rest_start_is_held_in_equilibrium(squat2d, tmp_path, cap):
+    """The rest start's fixed initial activations and controls (static optimization,
+    :func:`rest_equilibrium`) hold the body: OpenSim's forward dynamics at the rest state
+    with them gives every coordinate an acceleration whose generalized force M udot is
+    within 1e-3 N / N m of 0 (the equilibrium is solved to Clarabel's accuracy; body weight
+    is 610 N), where the initial activations of a solve without it (0.012 at the soleus)
+    let the ankles accelerate at 3300 rad/s^2. The problem's initial bounds are those
+    values (Moco's own state and control info)."""
+    import opensim as osim
+
+    from paretoexo.predict.problem import (build_model, build_study, device_caps,
+                                           rest_equilibrium, rest_on_contacts, rest_state)
+    from paretoexo.predict.residuals import _speed_index
+    from paretoexo.predict.spec import SolverSettings
+
+    caps = device_caps(squat2d, {j: cap for j in squat2d.joints})
+    model, muscles, device = build_model(squat2d, caps, tmp_path)
+    rest = rest_on_contacts(squat2d, model)
+    held = rest_equilibrium(squat2d, model, rest)
+    state = rest_state(squat2d, model, rest)
+    forceset = model.getMuscles()
+    for k in range(forceset.getSize()):
+        m = forceset.get(k)
+        m.setActivation(state, held[f"{m.getAbsolutePathString()}/activation"])
+    actuators = model.getActuators()
+    controls = osim.Vector(actuators.getSize(), 0.0)
+    for k in range(actuators.getSize()):
+        if osim.CoordinateActuator.safeDownCast(actuators.get(k)) is not None:
+            controls.set(k, held[actuators.get(k).getAbsolutePathString()])
+    model.realizeVelocity(state)
+    model.setControls(state, controls)
+    model.realizeAcceleration(state)
+    cs = model.getCoordinateSet()
+    udot = osim.Vector(state.getNU(), 0.0)
+    for k in range(cs.getSize()):
+        udot.set(_speed_index(state, cs.get(k)), cs.get(k).getAccelerationValue(state))
+    force = osim.Vector(state.getNU(), 0.0)
+    model.getMatterSubsystem().multiplyByM(state, udot, force)
+    assert max(abs(force.get(j)) for j in range(state.getNU())) < 1e-3
+    exo = [v for path, v in held.items() if "/exo_" in path]
+    assert len(exo) == (6 if cap else 0)
+    assert all(abs(v) <= cap / squat2d.torque_reference + 1e-9 for v in exo)
+    if not cap:
+        assert 0.5 < held["/forceset/vasti_r/activation"] < 1.0   # the vasti hold the knees
+    study, _ = build_study(squat2d, model, muscles, device, SolverSettings(num_mesh_intervals=4))
+    rep = study.getProblem().createRep()
+    for path, value in held.items():
+        info = rep.getStateInfo(path) if path.endswith("/activation") else \
+            rep.getControlInfo(path)
+        assert info.getInitialBounds().getLower() == info.getInitialBounds().getUpper() \
+            == pytest.approx(value, abs=1e-12)
+
+
 @pytest.fixture(scope="module")
 def squat2d(raw_data):
     from paretoexo.predict.sweep import load_config

@@ -42,6 +42,7 @@ GRID_TESTS = ["tests/test_predict.py", "-k", "grid_is"]
 FRONT_TESTS = ["tests/test_predict.py", "-k", "front_is_among"]
 REST_TESTS = ["tests/test_predict.py", "-k", "rest_start_is or planted"]
 MESH_TESTS = ["tests/test_predict.py", "-k", "refined_mesh"]
+EQUILIBRIUM_TESTS = ["tests/test_predict.py", "-k", "held_in_equilibrium"]
 
 #: (name, file, original text, mutated text[, the tests that guard it; default TESTS])
 MUTATIONS = [
@@ -129,6 +130,12 @@ MUTATIONS = [
     ("refinement judges an interval without its ends", "paretoexo/predict/mesh.py",
      "inside = (time >= a - tol) & (time <= b + tol)",
      "inside = (time > a + tol) & (time < b - tol)", MESH_TESTS),
+    ("the rest start's activations left free", "paretoexo/predict/problem.py",
+     "    if rest is not None:\n        hold_rest_start(",
+     "    if False:\n        hold_rest_start(", EQUILIBRIUM_TESTS),
+    ("the rest equilibrium without the muscles' passive force", "paretoexo/predict/problem.py",
+     "gain[joints] @ a + passive[joints] + drive[joints] @ u == tau0[joints]",
+     "gain[joints] @ a + drive[joints] @ u == tau0[joints]", EQUILIBRIUM_TESTS),
     ("the Radau grid counted like the Gauss grid", "paretoexo/predict/spec.py",
      "            return n * degree + 1", "            return n * (degree + 1) + 1",
      GRID_TESTS),

@@ -16,7 +16,9 @@ Problem. ``MocoProblem.setTimeBounds(0, T)``; ``setStateInfo`` for each coordina
 its bounds (Eq. 4), initial and final value (Eq. 8-9; a ``[lo, hi]`` pair leaves the value
 free within it); every speed zero at both ends; with ``initial_base = "at-rest"`` the
 floating base's initial tilt and height are those at which the initial pose stands at rest
-on the contacts (:func:`rest_on_contacts`), and ``planted`` contact spheres keep their
+on the contacts (:func:`rest_on_contacts`), its initial activations and controls those
+that hold every joint there in equilibrium (:func:`rest_equilibrium`,
+:func:`hold_rest_start`), and ``planted`` contact spheres keep their
 initial forward position and stay on the floor (:func:`add_planted`). Cost (Eq. 2), both
 terms divided by T (``setDivideByDuration``):
 
@@ -221,6 +223,127 @@ def add_planted(osim, problem, task: Task, model, rest: dict) -> None:
         problem.addPathConstraint(floor)
 
 
+def rest_state(task: Task, model, rest: dict):
+    """The model's state at t = 0 of an ``at-rest`` task: the initial pose with the base at
+    ``rest`` (:func:`rest_on_contacts`), every speed 0, realized to position."""
+    cs = model.getCoordinateSet()
+    state = model.initSystem()
+    for k in range(cs.getSize()):
+        c = cs.get(k)
+        c.setValue(state, float(rest.get(c.getName(), pose_at(task, c.getName(), "initial",
+                                                              c.getValue(state)))), False)
+        c.setSpeedValue(state, 0.0)
+    model.realizePosition(state)
+    return state
+
+
+def _inverse_dynamics(model, state, inverse, coordinates) -> np.ndarray:
+    """Each coordinate's generalized force that OpenSim's inverse dynamics needs at zero
+    accelerations with the forces that apply in ``state``."""
+    import opensim as osim
+
+    tau = inverse.solve(state, osim.Vector(state.getNU(), 0.0))
+    return np.array([tau.get(k) for k in coordinates])
+
+
+def rest_equilibrium(task: Task, model, rest: dict) -> dict[str, float]:
+    """{activation state or control path: value} at t = 0 holding the rest start in
+    equilibrium, every acceleration 0 (static optimization): minimise the task's cost
+    integrand at rest (e = a), ``(w_a + w_e) sum a_i^2 + w_tau sum u_dev^2 + w_m sum u_m^2``,
+    subject to, on every coordinate but the floating base's (whose statics
+    :func:`rest_on_contacts` set), sum_i a_i G_i + P + sum_k u_k F_k e_k = tau_0. ``tau_0``
+    is OpenSim's inverse dynamics at zero accelerations with every actuator off (gravity,
+    contacts), ``P`` the muscles' passive part (all at activation 0) and ``G_i`` muscle
+    i's generalized force per unit activation, both from the same inverse dynamics (rigid
+    tendons at rest: a muscle's force is linear in its activation); ``F_k`` a
+    CoordinateActuator's optimal force on its coordinate. Reserves (helper solves) are 0.
+    Activations and controls within their bounds (cvxpy, Clarabel)."""
+    import cvxpy as cp
+    import opensim as osim
+
+    from paretoexo.predict.residuals import _speed_index
+
+    state = rest_state(task, model, rest)
+    cs = model.getCoordinateSet()
+    coords = [cs.get(k) for k in range(cs.getSize())]
+    speed = [_speed_index(state, c) for c in coords]
+    joints = [k for k, c in enumerate(coords) if c.getName() not in task.floating]
+    inverse = osim.InverseDynamicsSolver(model)
+    actuators = model.getActuators()
+    muscles = model.getMuscles()
+    for k in range(actuators.getSize()):
+        actuators.get(k).setAppliesForce(state, False)
+    model.realizeDynamics(state)
+    tau0 = _inverse_dynamics(model, state, inverse, speed)
+    for k in range(muscles.getSize()):
+        muscles.get(k).setAppliesForce(state, True)
+        muscles.get(k).setActivation(state, 0.0)
+    model.realizeDynamics(state)
+    passive = tau0 - _inverse_dynamics(model, state, inverse, speed)
+    gain = np.zeros((len(coords), muscles.getSize()))
+    for i in range(muscles.getSize()):
+        muscles.get(i).setActivation(state, 1.0)
+        model.realizeDynamics(state)
+        gain[:, i] = tau0 - _inverse_dynamics(model, state, inverse, speed) - passive
+        muscles.get(i).setActivation(state, 0.0)
+    coordinate_actuators = []
+    for k in range(actuators.getSize()):
+        ca = osim.CoordinateActuator.safeDownCast(actuators.get(k))
+        if ca is not None:
+            coordinate_actuators.append(ca)
+        actuators.get(k).setAppliesForce(state, True)
+    a = cp.Variable(muscles.getSize())
+    u = cp.Variable(len(coordinate_actuators))
+    drive = np.zeros((len(coords), len(coordinate_actuators)))
+    weights, constraints = np.zeros(len(coordinate_actuators)), []
+    for k, ca in enumerate(coordinate_actuators):
+        drive[[c.getName() for c in coords].index(ca.getCoordinate().getName()), k] = \
+            ca.getOptimalForce()
+        name = ca.getName()
+        if name.startswith("reserve_"):
+            constraints.append(u[k] == 0)
+            continue
+        weights[k] = task.device_weight if name.startswith("exo_") else \
+            task.model_actuator_weight
+        for bound, sign in ((ca.getMinControl(), 1), (ca.getMaxControl(), -1)):
+            if math.isfinite(bound):
+                constraints.append(sign * (u[k] - bound) >= 0)
+    lo = np.array([muscles.get(i).getMinControl() for i in range(muscles.getSize())])
+    hi = np.array([muscles.get(i).getMaxControl() for i in range(muscles.getSize())])
+    constraints += [a >= lo, a <= hi,
+                    gain[joints] @ a + passive[joints] + drive[joints] @ u == tau0[joints]]
+    cost = (task.muscle_weight + task.excitation_weight) * cp.sum_squares(a) \
+        + cp.sum(cp.multiply(weights, cp.square(u)))
+    problem = cp.Problem(cp.Minimize(cost), constraints)
+    problem.solve(solver=cp.CLARABEL)
+    if problem.status not in ("optimal", "optimal_inaccurate"):
+        raise InputError(task.source, f"task.{task.name}.initial",
+                         f"the muscles cannot hold the initial pose at rest ({problem.status})")
+    out = {f"{muscles.get(i).getAbsolutePathString()}/activation": float(np.clip(
+        a.value[i], lo[i], hi[i])) for i in range(muscles.getSize())}
+    out.update({ca.getAbsolutePathString(): float(u.value[k])
+                for k, ca in enumerate(coordinate_actuators)})
+    return out
+
+
+def hold_rest_start(osim, problem, model, equilibrium: dict) -> None:
+    """Fix the initial activations and controls at ``equilibrium``
+    (:func:`rest_equilibrium`): the body starts at rest, its muscles holding the pose,
+    not merely still. Without it the initial activations are free, and the first point of
+    a Radau grid is not a collocation point, so a solve may start with an impulsive
+    transient far faster than its mesh (the heels dropping, the squat2d diagnosis)."""
+    actuators = model.getActuators()
+    for k in range(actuators.getSize()):
+        actuator = osim.ScalarActuator.safeDownCast(actuators.get(k))
+        path = actuator.getAbsolutePathString()
+        bounds = [actuator.getMinControl(), actuator.getMaxControl()]
+        if f"{path}/activation" in equilibrium:
+            problem.setStateInfo(f"{path}/activation", bounds,
+                                 equilibrium[f"{path}/activation"])
+        else:
+            problem.setControlInfo(path, bounds, equilibrium[path])
+
+
 def coordinate_paths(model) -> dict[str, str]:
     cs = model.getCoordinateSet()
     return {cs.get(k).getName(): cs.get(k).getAbsolutePathString() for k in range(cs.getSize())}
@@ -301,6 +424,8 @@ def build_study(task: Task, model, muscles, device, settings: SolverSettings, st
     problem.setTimeBounds(0.0, task.duration)
     rest = rest_on_contacts(task, model) if task.initial_base == "at-rest" else None
     _set_state_info(problem, task, coordinate_paths(model), rest)
+    if rest is not None:
+        hold_rest_start(osim, problem, model, rest_equilibrium(task, model, rest))
     if task.planted:
         add_planted(osim, problem, task, model, rest)
     reserve_weight = stage[0] if stage and math.isfinite(stage[0]) else 0.0

@@ -39,7 +39,7 @@ from paretoexo.predict.solve import PredictResult, cap_label, solve_task
 from paretoexo.predict.spec import SolverSettings, Task, parse_caps, solver_settings, task_from
 
 RESULT_SOURCES = ("predict/problem.py", "predict/solve.py", "predict/spec.py",
-                  "opensim/probe.py", "opensim/energetics.py")
+                  "predict/residuals.py", "opensim/probe.py", "opensim/energetics.py")
 _ARRAYS = ("time", "q", "qdot", "activation", "excitation", "device_torque", "device_speed",
            "per_muscle_W", "basal_W")
 _META = ("caps", "coordinates", "muscles", "actuators", "mass", "success", "status",
