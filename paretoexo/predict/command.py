@@ -143,6 +143,7 @@ def run_command(args) -> int:
     print(f"wrote {out / 'predict_front.csv'} ({len(summary['rows'])} solves"
           + (f"; NOT converged: {', '.join(failed)}" if failed else "")
           + (f"; converged but NOT resolved in time (the spline residual exceeds the "
-             f"residual guideline; a finer mesh?): {', '.join(coarse)}" if coarse else "")
+             f"residual guideline; a finer mesh, or solver.refine_rounds?): "
+             f"{', '.join(coarse)}" if coarse else "")
           + ")")
     return 0
