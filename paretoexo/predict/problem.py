@@ -196,13 +196,7 @@ def add_planted(osim, problem, task: Task, model, rest: dict) -> None:
     ``task.planted_slip`` above it (ground y; the contact's half-space is y = 0): a foot
     that stays planted neither slides nor lifts off. ``MocoOutputBoundConstraint`` on the
     station's ``location`` output, indices 0 and 1."""
-    cs = model.getCoordinateSet()
-    state = model.initSystem()
-    for k in range(cs.getSize()):
-        c = cs.get(k)
-        c.setValue(state, float(rest.get(c.getName(), pose_at(task, c.getName(), "initial",
-                                                              c.getValue(state)))), False)
-    model.realizePosition(state)
+    state = rest_state(task, model, rest)
     for name in task.planted:
         station = osim.Station.safeDownCast(model.getComponent(f"/planted_{name}"))
         x0 = station.getLocationInGround(state).get(0)

@@ -210,10 +210,11 @@ def refined_solve(task: Task, caps: dict, settings: SolverSettings, cache: Path,
     label = cap_label(caps)
     result, key, hit, trajectory = cached_solve(task, caps, settings, cache, workdir,
                                                 previous, previous_key)
+    model = None
     for k in range(int(settings.refine_rounds)):
         if not result.success:
             break
-        model = write_model(task, caps, Path(workdir) / f"{key}_model.osim")
+        model = model or write_model(task, caps, Path(workdir) / f"{label}_model.osim")
         spline = multibody_residuals(model, cache / f"{key}.sto", "speeds")
         ratio = spline.ratio_by_time()
         if ratio.max() <= 1.0:
