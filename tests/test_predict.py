@@ -458,9 +458,9 @@ def test_rest_start_is_held_in_equilibrium(squat2d, tmp_path, cap):
     values (Moco's own state and control info)."""
     import opensim as osim
 
-    from paretoexo.predict.problem import (build_model, build_study, device_caps,
-                                           rest_equilibrium, rest_on_contacts, rest_state)
-    from paretoexo.predict.residuals import _speed_index
+    from paretoexo.predict.problem import build_model, build_study, device_caps
+    from paretoexo.predict.rest import rest_equilibrium, rest_on_contacts, rest_state
+    from paretoexo.predict.residuals import speed_index
     from paretoexo.predict.spec import SolverSettings
 
     caps = device_caps(squat2d, {j: cap for j in squat2d.joints})
@@ -483,7 +483,7 @@ def test_rest_start_is_held_in_equilibrium(squat2d, tmp_path, cap):
     cs = model.getCoordinateSet()
     udot = osim.Vector(state.getNU(), 0.0)
     for k in range(cs.getSize()):
-        udot.set(_speed_index(state, cs.get(k)), cs.get(k).getAccelerationValue(state))
+        udot.set(speed_index(state, cs.get(k)), cs.get(k).getAccelerationValue(state))
     force = osim.Vector(state.getNU(), 0.0)
     model.getMatterSubsystem().multiplyByM(state, udot, force)
     assert max(abs(force.get(j)) for j in range(state.getNU())) < 1e-3
@@ -499,6 +499,13 @@ def test_rest_start_is_held_in_equilibrium(squat2d, tmp_path, cap):
             rep.getControlInfo(path)
         assert info.getInitialBounds().getLower() == info.getInitialBounds().getUpper() \
             == pytest.approx(value, abs=1e-12)
+    free, _ = build_study(squat2d, model, muscles, device,
+                          SolverSettings(num_mesh_intervals=4), hold_rest=False)
+    rep = free.getProblem().createRep()
+    for path in held:   # a free-rest helper leaves them free (no initial bounds)
+        info = rep.getStateInfo(path) if path.endswith("/activation") else \
+            rep.getControlInfo(path)
+        assert not info.getInitialBounds().isSet()
 
 
 @pytest.fixture(scope="module")
@@ -655,34 +662,43 @@ def test_staging_settings_are_read_and_checked(tmp_path, raw_data):
             load_config(bad, "squat2d", data_root=raw_data)
 
 
-def test_helper_stage_leaves_the_optimum_unchanged(config, swept, tmp_path):
+def test_helper_stage_leaves_the_optimum_unchanged(config, tmp_path):
     """A helper solve (reserves on every coordinate, tracking the static guess) before the
-    unassisted solve changes only its start: the unassisted solve warm-started from it
-    converges to the direct solve's objective and muscle effort to the precision the front
-    reports (:data:`REPORTED`)."""
+    unassisted solve changes only its start: the solve warm-started from the helper ends
+    at an optimum of the task's own problem, so the task solved afresh from that solution
+    (IPOPT from a small barrier) stays there: the same objective to the precision the
+    front reports (:data:`REPORTED`; near an optimum the objective is flat and its parts,
+    such as the muscle effort, move more within IPOPT's tolerance). Left with the helper's
+    reserves (cheap at this weight) it would not be an optimum of the task without them.
+    Not compared: the objectives reached from different starts. On this coarse mesh the
+    task has several local optima, and which one the staged solve reaches moved with
+    what the process had run before (0.413, 0.430 and 0.451 from the same inputs)."""
+    import opensim as osim
     from dataclasses import replace
 
-    from paretoexo.predict.sweep import load_result, run_sweep
+    from paretoexo.predict.solve import solve_task
+    from paretoexo.predict.sweep import run_sweep
 
-    out, summary = swept
-    direct = load_result(out / "cache" / f"{summary['rows'][0]['cache_key']}.npz")
     staged = replace(config, caps=[0.0], settings=replace(
         config.settings, stages=((1e-3, 1.0),), reserves="all"))
     helpers = []
     solves = run_sweep(staged, tmp_path / "cache", tmp_path / "work",
                        log=lambda *a, **k: None, stages=helpers)
     assert [h[0] for h in helpers] == ["unassisted_stage1"]
-    (_, result, _, _), = solves
+    (caps, result, key, _), = solves
     assert result.success and result.warm_started, (result.status, result.iterations)
-    assert result.objective == pytest.approx(direct.objective, rel=REPORTED)
-    assert result.muscle_effort == pytest.approx(direct.muscle_effort, rel=REPORTED)
+    start = osim.MocoTrajectory(str(tmp_path / "cache" / f"{key}.sto"))
+    again, _ = solve_task(config.task, caps, replace(
+        config.settings, ipopt_options=(("mu_init", 1e-6),)), tmp_path / "again", start)
+    assert again.success, (again.status, again.iterations)
+    assert again.objective == pytest.approx(result.objective, rel=REPORTED)
 
 
 def test_helper_without_reserves_is_the_task_itself(squat2d, raw_data, tmp_path):
     """A helper stage with an unaffordable (infinite) reserve weight and no tracking is the
-    task's own MocoStudy, goal for goal and actuator for actuator (the same XML), solved at
-    the helpers' settings; a finite weight adds a reserve on every coordinate the task
-    sets."""
+    task's own MocoStudy with its rest start free (``hold_rest=False``), goal for goal and
+    actuator for actuator (the same XML), solved at the helpers' settings; a finite weight
+    adds a reserve on every coordinate the task sets."""
     from paretoexo.predict.problem import device_caps
     from paretoexo.predict.solve import reserved_coordinates, task_study
     from paretoexo.predict.sweep import load_config
@@ -690,16 +706,16 @@ def test_helper_without_reserves_is_the_task_itself(squat2d, raw_data, tmp_path)
     settings = load_config(CONFIG, "squat2d", data_root=raw_data).settings
     caps = device_caps(squat2d, {j: 0.0 for j in squat2d.joints})
 
-    def study_xml(stage, folder):
+    def study_xml(stage, folder, hold_rest=True):
         model, _, _, study, _, used = task_study(squat2d, caps, settings, tmp_path / folder,
-                                                 stage)
+                                                 stage, hold_rest)
         path = tmp_path / f"{folder}.omoco"
         study.printToXML(str(path))
         names = [model.getActuators().get(k).getName()
                  for k in range(model.getActuators().getSize())]
         return path.read_text(), names, used
 
-    task_xml, task_names, task_settings = study_xml(None, "task")
+    task_xml, task_names, task_settings = study_xml(None, "task", hold_rest=False)
     helper_xml, helper_names, helper_settings = study_xml((math.inf, 0.0), "helper")
     assert helper_names == task_names and not any(n.startswith("reserve_") for n in task_names)
     assert helper_settings == settings.for_stage() and task_settings == settings
@@ -719,8 +735,8 @@ def test_rest_start_is_static_equilibrium_on_the_contacts(squat2d, tmp_path):
     it falls. The MocoProblem's initial values are these."""
     from dataclasses import replace
 
-    from paretoexo.predict.problem import (build_model, coordinate_paths, device_caps,
-                                           rest_on_contacts)
+    from paretoexo.predict.problem import build_model, device_caps
+    from paretoexo.predict.rest import coordinate_paths, rest_on_contacts
     from paretoexo.predict.solve import task_study
     from paretoexo.predict.spec import SolverSettings
 
@@ -756,7 +772,8 @@ def test_rest_start_is_static_equilibrium_on_the_contacts(squat2d, tmp_path):
 def test_rest_start_errors_name_the_field(squat2d, tmp_path, raw_data):
     from dataclasses import replace
 
-    from paretoexo.predict.problem import build_model, device_caps, rest_on_contacts
+    from paretoexo.predict.problem import build_model, device_caps
+    from paretoexo.predict.rest import rest_on_contacts
     from paretoexo.predict.spec import task_from
 
     doc = {"name": "squat2d", "model": str(squat2d.model), "pelvis": "welded",
@@ -780,8 +797,8 @@ def test_planted_spheres_are_bounded_at_their_initial_position(squat2d, tmp_path
     import opensim as osim
     from dataclasses import replace
 
-    from paretoexo.predict.problem import (build_model, device_caps, pose_at,
-                                           rest_on_contacts)
+    from paretoexo.predict.problem import build_model, device_caps
+    from paretoexo.predict.rest import pose_at, rest_on_contacts
     from paretoexo.predict.solve import task_study
     from paretoexo.predict.spec import SolverSettings, task_from
 

@@ -43,6 +43,7 @@ FRONT_TESTS = ["tests/test_predict.py", "-k", "front_is_among"]
 REST_TESTS = ["tests/test_predict.py", "-k", "rest_start_is or planted"]
 MESH_TESTS = ["tests/test_predict.py", "-k", "refined_mesh"]
 EQUILIBRIUM_TESTS = ["tests/test_predict.py", "-k", "held_in_equilibrium"]
+HELPER_TESTS = ["tests/test_predict.py", "-k", "helper_stage_leaves"]
 
 #: (name, file, original text, mutated text[, the tests that guard it; default TESTS])
 MUTATIONS = [
@@ -131,9 +132,9 @@ MUTATIONS = [
      "inside = (time >= a - tol) & (time <= b + tol)",
      "inside = (time > a + tol) & (time < b - tol)", MESH_TESTS),
     ("the rest start's activations left free", "paretoexo/predict/problem.py",
-     "    if rest is not None:\n        hold_rest_start(",
+     "    if rest is not None and hold_rest:\n        hold_rest_start(",
      "    if False:\n        hold_rest_start(", EQUILIBRIUM_TESTS),
-    ("the rest equilibrium without the muscles' passive force", "paretoexo/predict/problem.py",
+    ("the rest equilibrium without the muscles' passive force", "paretoexo/predict/rest.py",
      "gain[joints] @ a + passive[joints] + drive[joints] @ u == tau0[joints]",
      "gain[joints] @ a + drive[joints] @ u == tau0[joints]", EQUILIBRIUM_TESTS),
     ("the Radau grid counted like the Gauss grid", "paretoexo/predict/spec.py",
@@ -145,7 +146,7 @@ MUTATIONS = [
     ("a helper solve without reserves gets reserves", "paretoexo/predict/solve.py",
      "reserved_coordinates(task, settings) if stage and math.isfinite(stage[0]) else ()",
      "reserved_coordinates(task, settings) if stage else ()", RESIDUAL_TESTS),
-    ("the rest start's tilt left where the pose puts it", "paretoexo/predict/problem.py",
+    ("the rest start's tilt left where the pose puts it", "paretoexo/predict/rest.py",
      "    pose[tilt] = balanced_tilt(model, pose, task.floating,\n",
      "    pose[tilt] = 0.0 * balanced_tilt(model, pose, task.floating,\n", REST_TESTS),
     ("the rest start's height not given to the problem", "paretoexo/predict/problem.py",
@@ -153,6 +154,10 @@ MUTATIONS = [
      "    _set_state_info(problem, task, coordinate_paths(model))", REST_TESTS),
     ("planted feet held in height instead of forward position", "paretoexo/predict/problem.py",
      "bound.setOutputIndex(0)", "bound.setOutputIndex(1)", REST_TESTS),
+    ("the task's own solves keep a helper's reserves", "paretoexo/predict/sweep.py",
+     "solve_task(task, caps, settings, workdir, previous, stage, hold_rest)",
+     "solve_task(task, caps, settings, workdir, previous, stage or (1e-3, 0.0), hold_rest)",
+     HELPER_TESTS),
     ("cache keys hash the docstrings too", "paretoexo/io/source.py",
      "node.body = _without_docstring(node.body)", "node.body = node.body", SOURCE_TESTS),
 ]

@@ -88,7 +88,7 @@ class Residuals:
         return float(block[i, j]), self.coordinates[cols[j]], float(self.time[i])
 
 
-def _speed_index(state, coordinate) -> int:
+def speed_index(state, coordinate) -> int:
     """The coordinate's index in the state's generalized speeds U."""
     before = [state.getU().get(j) for j in range(state.getNU())]
     value = coordinate.getSpeedValue(state)
@@ -148,7 +148,7 @@ def multibody_residuals_by(model_file, trajectory, accelerations) -> tuple[Resid
     actuators = model.getActuators()
     control_cols = [control_names.index(actuators.get(k).getAbsolutePathString())
                     for k in range(actuators.getSize())]
-    speed = [_speed_index(state, c) for c in coordinates]
+    speed = [speed_index(state, c) for c in coordinates]
     matter = model.getMatterSubsystem()
     inverse = osim.InverseDynamicsSolver(model)
     residual = np.zeros((len(udots), n, len(coordinates)))

@@ -188,10 +188,12 @@ def write_ipopt_options(workdir: Path, settings: SolverSettings) -> None:
         path.unlink()
 
 
-def task_study(task: Task, caps: dict, settings: SolverSettings, workdir: Path, stage=None):
+def task_study(task: Task, caps: dict, settings: SolverSettings, workdir: Path, stage=None,
+               hold_rest: bool = True):
     """(model, muscles, device, MocoStudy, solver, settings) of one solve of
     :func:`solve_task` (``caps`` as :func:`.problem.device_caps` returns them), before its
-    guess is set."""
+    guess is set. A rest start is held in equilibrium only in the task's own solves with
+    ``hold_rest`` (:func:`.problem.build_study`); helper stages leave it free."""
     reserves = reserved_coordinates(task, settings) if stage and math.isfinite(stage[0]) else ()
     if stage:
         settings = settings.for_stage()
@@ -200,25 +202,28 @@ def task_study(task: Task, caps: dict, settings: SolverSettings, workdir: Path, 
     if stage and stage[1] > 0:
         _, solver = build_study(task, model, muscles, device, settings)
         static = initial_guess(task, model, solver, settings)
-    study, solver = build_study(task, model, muscles, device, settings, stage, static)
+    study, solver = build_study(task, model, muscles, device, settings, stage, static,
+                                hold_rest=hold_rest and not stage)
     return model, muscles, device, study, solver, settings
 
 
 def solve_task(task: Task, caps, settings: SolverSettings, workdir: Path, previous=None,
-               stage=None):
+               stage=None, hold_rest: bool = True):
     """Solve ``task`` with the device ``caps`` (see :func:`.problem.device_caps`): returns
     (:class:`PredictResult`, the MocoSolution for warm starts). ``stage``: a helper solve's
     (reserve weight, tracking weight) of :attr:`SolverSettings.stages`, solved at the
     helpers' settings (:meth:`SolverSettings.for_stage`): the task with reserves
     (:func:`reserved_coordinates`, none at an infinite weight) and a term tracking the
-    static guess's coordinates (:func:`.problem.build_study`); None: the task itself."""
+    static guess's coordinates (:func:`.problem.build_study`); None: the task itself.
+    ``hold_rest`` False: the task with its rest start's activations free
+    (:func:`task_study`)."""
     from paretoexo.opensim.model import working_folder
 
     workdir = Path(workdir).resolve()
     workdir.mkdir(parents=True, exist_ok=True)
     caps = device_caps(task, caps)
     model, muscles, device, study, solver, settings = task_study(task, caps, settings, workdir,
-                                                                 stage)
+                                                                 stage, hold_rest)
     solver.setGuess(initial_guess(task, model, solver, settings, previous))
     write_ipopt_options(workdir, settings)
     started = _time.perf_counter()

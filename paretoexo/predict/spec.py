@@ -64,6 +64,12 @@ class SolverSettings:
     #: Rounds of mesh refinement after a solve of the sweep whose motion is not resolved
     #: in time (:func:`paretoexo.predict.sweep.refined_solve`); 0: none.
     refine_rounds: int = 0
+    #: With a rest start held in equilibrium (``initial_base = "at-rest"``), one more helper
+    #: before the first solve of the sweep: the task's own problem with the initial
+    #: activations and controls free, at these settings, its mesh refined like a result's
+    #: (:func:`paretoexo.predict.sweep.staged_start`); the first solve starts from it on
+    #: its mesh.
+    free_rest_helper: bool = False
     #: The mesh as interval ends in fractions of the duration (0, ..., 1), ascending
     #: (``MocoCasADiSolver.setMesh``), set by mesh refinement, not in a file; empty:
     #: ``num_mesh_intervals`` equal intervals.
@@ -136,7 +142,7 @@ class Task:
     floating: tuple[str, ...] = ("pelvis_tilt", "pelvis_tx", "pelvis_ty")  # tilt, fwd, up
     #: The floating base's initial tilt and height: "free" (within the task's initial
     #: ranges) or "at-rest" (the statics of the initial pose standing on the contacts,
-    #: :func:`paretoexo.predict.problem.rest_on_contacts`).
+    #: :func:`paretoexo.predict.rest.rest_on_contacts`).
     initial_base: str = "free"
     #: Contact spheres whose centres stay within ``planted_slip`` (m) of their initial x
     #: and whose lowest points stay within it of the floor: the feet neither step, slide
@@ -291,6 +297,10 @@ def solver_settings(source, doc: dict | None, where: str = "solver") -> SolverSe
     _number(source, f"{where}.refine_rounds", s.refine_rounds, minimum=0)
     _number(source, f"{where}.parallel", s.parallel, minimum=0)
     _number(source, f"{where}.print_level", s.print_level, minimum=0)
+    for flag in ("scale_variables_using_bounds", "free_rest_helper"):
+        if not isinstance(getattr(s, flag), bool):
+            raise InputError(source, f"{where}.{flag}",
+                             f"is {getattr(s, flag)!r}; expected true or false")
     _choice(source, f"{where}.transcription", s.transcription, TRANSCRIPTIONS)
     _choice(source, f"{where}.hessian", s.hessian, HESSIANS)
     _choice(source, f"{where}.multibody_dynamics_mode", s.multibody_dynamics_mode,

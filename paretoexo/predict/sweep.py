@@ -38,8 +38,9 @@ from paretoexo.io.storage import atomic_write_bytes, atomic_write_text, read_tom
 from paretoexo.predict.solve import PredictResult, cap_label, solve_task
 from paretoexo.predict.spec import SolverSettings, Task, parse_caps, solver_settings, task_from
 
-RESULT_SOURCES = ("predict/problem.py", "predict/solve.py", "predict/spec.py",
-                  "predict/residuals.py", "opensim/probe.py", "opensim/energetics.py")
+RESULT_SOURCES = ("predict/problem.py", "predict/rest.py", "predict/solve.py",
+                  "predict/spec.py", "predict/residuals.py", "opensim/probe.py",
+                  "opensim/energetics.py")
 _ARRAYS = ("time", "q", "qdot", "activation", "excitation", "device_torque", "device_speed",
            "per_muscle_W", "basal_W")
 _META = ("caps", "coordinates", "muscles", "actuators", "mass", "success", "status",
@@ -103,10 +104,11 @@ def cache_key(task: Task, caps: dict, settings: SolverSettings, guess: str) -> s
 
     doc = {"model": sha256_file(task.model), "task": task.record(),
            "caps": {j: ("inf" if math.isinf(c) else c) for j, c in caps.items()},
-           # how much IPOPT prints, and whether a later solve refines the mesh, decide
-           # nothing about this solve
+           # how much IPOPT prints, whether a later solve refines the mesh and whether
+           # the sweep starts from a free-rest helper decide nothing about this solve
+           # (a helper's key is in its guess's)
            "solver": {k: v for k, v in settings.record().items()
-                      if k not in ("print_level", "refine_rounds")},
+                      if k not in ("print_level", "refine_rounds", "free_rest_helper")},
            "guess": guess, "opensim": osim.GetVersion(),
            "code": _source_digest()}
     return hashlib.sha256(json.dumps(doc, sort_keys=True, default=str).encode()).hexdigest()[:32]
@@ -144,18 +146,20 @@ def sweep_caps(task: Task, caps: list[float], order: str = "unassisted-first") -
 
 
 def cached_solve(task: Task, caps: dict, settings: SolverSettings, cache: Path, workdir: Path,
-                 previous, previous_key: str, stage=None):
+                 previous, previous_key: str, stage=None, hold_rest: bool = True):
     """One solve through the cache (module docstring): (result, key, hit, trajectory).
     A helper stage's key adds the stage to the guess's and has the stage's own settings
-    (:meth:`SolverSettings.for_stage`)."""
+    (:meth:`SolverSettings.for_stage`); a solve with its rest start free
+    (``hold_rest=False``, :func:`staged_start`) adds ``+free-rest``."""
     import opensim as osim
 
     guess = previous_key if stage is None else f"{previous_key}+stage{list(stage)}"
+    guess += "" if hold_rest else "+free-rest"
     key = cache_key(task, caps, settings if stage is None else settings.for_stage(), guess)
     npz, sto = cache / f"{key}.npz", cache / f"{key}.sto"
     if npz.is_file() and sto.is_file():
         return load_result(npz), key, True, osim.MocoTrajectory(str(sto))
-    result, solution = solve_task(task, caps, settings, workdir, previous, stage)
+    result, solution = solve_task(task, caps, settings, workdir, previous, stage, hold_rest)
     solution.write(str(sto))
     save_result(npz, result)
     return result, key, False, osim.MocoTrajectory(str(sto))
@@ -171,19 +175,29 @@ def _log_solve(log, label: str, result: PredictResult, hit: bool) -> None:
 
 def staged_start(config: PredictConfig, caps: dict, cache: Path, workdir: Path, log=print):
     """The helper solves of ``settings.stages`` for the first solve of a sweep, each
-    warm-started from the one before (the first from the static guess): returns their
-    rows (label, result, key, hit) and the last one's (trajectory, key), or
-    (None, "linear") without stages."""
+    warm-started from the one before (the first from the static guess), then, with
+    ``settings.free_rest_helper`` and a rest start, the task's problem with its rest
+    start free, refined (:func:`refined_solve`). Returns their rows (label, result, key,
+    hit), the last one's (trajectory, key) or (None, "linear") without helpers, and the
+    settings on the last helper's mesh."""
     previous, previous_key, rows = None, "linear", []
-    for k, stage in enumerate(config.settings.stages):
+    settings = config.settings
+    for k, stage in enumerate(settings.stages):
         label = f"{cap_label(caps)}_stage{k + 1}"
         result, previous_key, hit, previous = cached_solve(
-            config.task, caps, config.settings, cache, workdir / label, previous,
+            config.task, caps, settings, cache, workdir / label, previous,
             previous_key, stage)
         _log_solve(log, f"{label} (reserve weight {stage[0]:g}, tracking {stage[1]:g})",
                    result, hit)
         rows.append((label, result, previous_key, hit))
-    return rows, previous, previous_key
+    if settings.free_rest_helper and config.task.initial_base == "at-rest":
+        label = f"{cap_label(caps)}_free_rest"
+        result, previous_key, hit, previous, settings = refined_solve(
+            config.task, caps, settings, cache, workdir / label, previous, previous_key, log,
+            hold_rest=False)
+        _log_solve(log, f"{label} (initial activations free)", result, hit)
+        rows.append((label, result, previous_key, hit))
+    return rows, previous, previous_key, settings
 
 
 def write_model(task: Task, caps: dict, path: Path) -> Path:
@@ -198,18 +212,19 @@ def write_model(task: Task, caps: dict, path: Path) -> Path:
 
 
 def refined_solve(task: Task, caps: dict, settings: SolverSettings, cache: Path,
-                  workdir: Path, previous, previous_key: str, log=print):
+                  workdir: Path, previous, previous_key: str, log=print, hold_rest=True):
     """:func:`cached_solve`, then while the converged motion is not resolved in time (its
     spline residual beyond the guideline, :mod:`.residuals`), up to
     ``settings.refine_rounds`` times: the mesh split where it is not
     (:func:`paretoexo.predict.mesh.refined_mesh`) and the solve repeated from the last
-    solution. Returns (result, key, hit, trajectory, settings of the last solve)."""
+    solution (``hold_rest``: :func:`cached_solve`). Returns (result, key, hit, trajectory,
+    settings of the last solve)."""
     from paretoexo.predict.mesh import interval_errors, refined_mesh
     from paretoexo.predict.residuals import multibody_residuals
 
-    label = cap_label(caps)
+    label = Path(workdir).name
     result, key, hit, trajectory = cached_solve(task, caps, settings, cache, workdir,
-                                                previous, previous_key)
+                                                previous, previous_key, hold_rest=hold_rest)
     model = None
     for k in range(int(settings.refine_rounds)):
         if not result.success:
@@ -227,7 +242,7 @@ def refined_solve(task: Task, caps: dict, settings: SolverSettings, cache: Path,
         result, key, hit, trajectory = cached_solve(task, caps, settings, cache,
                                                     Path(workdir).with_name(
                                                         f"{Path(workdir).name}_mesh{k + 1}"),
-                                                    trajectory, key)
+                                                    trajectory, key, hold_rest=hold_rest)
     return result, key, hit, trajectory, settings
 
 
@@ -243,7 +258,8 @@ def run_sweep(config: PredictConfig, cache: Path, workdir: Path, log=print, stag
     settings = config.settings
     for caps in sweep_caps(config.task, config.caps, config.task.sweep_order):
         if previous is None:
-            helpers, previous, previous_key = staged_start(config, caps, cache, workdir, log)
+            helpers, previous, previous_key, settings = staged_start(config, caps, cache,
+                                                                     workdir, log)
             if stages is not None:
                 stages.extend(helpers)
         label = cap_label(caps)
