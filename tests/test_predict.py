@@ -113,6 +113,14 @@ def test_config_errors_name_the_field(tmp_path, raw_data):
     bad.write_text(text.replace("ankle_angle_r = -28.65", "ankle_angle_r = -60"))
     with pytest.raises(InputError, match="outside bounds"):
         load_config(bad, data_root=raw_data)
+    assert "free_rest_helper = true" in text
+    bad.write_text(text.replace("free_rest_helper = true", 'free_rest_helper = "yes"'))
+    with pytest.raises(InputError, match=r"task\.squat2d\.solver\.free_rest_helper: .*true "
+                       "or false"):
+        load_config(bad, "squat2d", data_root=raw_data)
+    bad.write_text(text.replace("max_iterations = 150", "max_iterations = 0"))
+    with pytest.raises(InputError, match=r"task\.squat2d\.solver\.stage\.max_iterations"):
+        load_config(bad, "squat2d", data_root=raw_data)
 
 
 def test_front_marks_follow_non_dominance():

@@ -85,6 +85,7 @@ def load_config(path, task_name: str | None = None, data_root=None) -> PredictCo
                          f"{', '.join(tasks)}")
     if not isinstance(overrides[chosen], dict):
         raise InputError(path, f"task.{chosen}.solver", "expected a table of solver settings")
+    _check_task_solver(path, chosen, overrides[chosen])
     return PredictConfig(name=str(head.get("name", path.stem)), task=tasks[chosen],
                          tasks=tasks, caps=parse_caps(path, "predict.caps_Nm",
                                                       head.get("caps_Nm")),
@@ -92,6 +93,15 @@ def load_config(path, task_name: str | None = None, data_root=None) -> PredictCo
                                                              **overrides[chosen])),
                          compare_tracking=bool(head.get("compare_tracking", False)),
                          source=str(path))
+
+
+def _check_task_solver(path: Path, name: str, table: dict) -> None:
+    """Check a task's own solver table (and its ``stage`` table) under their own names,
+    ``task.NAME.solver.FIELD``: the merged settings' errors would name ``solver.FIELD``."""
+    solver_settings(path, {k: v for k, v in table.items() if k != "stage"},
+                    f"task.{name}.solver")
+    if isinstance(table.get("stage"), dict):
+        solver_settings(path, table["stage"], f"task.{name}.solver.stage")
 
 
 def _source_digest() -> str:
