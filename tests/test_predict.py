@@ -500,20 +500,21 @@ def test_rest_start_is_held_in_equilibrium(squat2d, tmp_path, cap):
     assert all(abs(v) <= cap / squat2d.torque_reference + 1e-9 for v in exo)
     if not cap:
         assert 0.5 < held["/forceset/vasti_r/activation"] < 1.0   # the vasti hold the knees
-    study, _ = build_study(squat2d, model, muscles, device, SolverSettings(num_mesh_intervals=4))
-    rep = study.getProblem().createRep()
-    for path, value in held.items():
-        info = rep.getStateInfo(path) if path.endswith("/activation") else \
-            rep.getControlInfo(path)
-        assert info.getInitialBounds().getLower() == info.getInitialBounds().getUpper() \
-            == pytest.approx(value, abs=1e-12)
-    free, _ = build_study(squat2d, model, muscles, device,
-                          SolverSettings(num_mesh_intervals=4), hold_rest=False)
-    rep = free.getProblem().createRep()
-    for path in held:   # a free-rest helper leaves them free (no initial bounds)
-        info = rep.getStateInfo(path) if path.endswith("/activation") else \
-            rep.getControlInfo(path)
-        assert not info.getInitialBounds().isSet()
+    def initial_bounds(hold_rest):
+        study, _ = build_study(squat2d, model, muscles, device,
+                               SolverSettings(num_mesh_intervals=4), hold_rest=hold_rest)
+        rep = study.getProblem().createRep()
+        out = {}
+        for path in held:   # (set, lower, upper), read while the rep lives
+            bounds = (rep.getStateInfo(path) if path.endswith("/activation") else
+                      rep.getControlInfo(path)).getInitialBounds()
+            out[path] = (bounds.isSet(), bounds.getLower(), bounds.getUpper())
+        return out
+
+    for path, (_, lower, upper) in initial_bounds(True).items():
+        assert lower == upper == pytest.approx(held[path], abs=1e-12)
+    for is_set, _, _ in initial_bounds(False).values():   # a free-rest helper: none
+        assert not is_set
 
 
 @pytest.fixture(scope="module")

@@ -232,14 +232,15 @@ def refined_solve(task: Task, caps: dict, settings: SolverSettings, cache: Path,
     from paretoexo.predict.mesh import interval_errors, refined_mesh
     from paretoexo.predict.residuals import multibody_residuals
 
-    label = Path(workdir).name
+    workdir = Path(workdir)
+    label = workdir.name
     result, key, hit, trajectory = cached_solve(task, caps, settings, cache, workdir,
                                                 previous, previous_key, hold_rest=hold_rest)
     model = None
     for k in range(int(settings.refine_rounds)):
         if not result.success:
             break
-        model = model or write_model(task, caps, Path(workdir) / f"{label}_model.osim")
+        model = model or write_model(task, caps, workdir / f"{label}_model.osim")
         spline = multibody_residuals(model, cache / f"{key}.sto", "speeds")
         ratio = spline.ratio_by_time()
         if ratio.max() <= 1.0:
@@ -250,8 +251,7 @@ def refined_solve(task: Task, caps: dict, settings: SolverSettings, cache: Path,
             f"t = {spline.time[ratio.argmax()]:.3f} s); refined to "
             f"{settings.num_mesh_intervals} mesh intervals", flush=True)
         result, key, hit, trajectory = cached_solve(task, caps, settings, cache,
-                                                    Path(workdir).with_name(
-                                                        f"{Path(workdir).name}_mesh{k + 1}"),
+                                                    workdir.with_name(f"{label}_mesh{k + 1}"),
                                                     trajectory, key, hold_rest=hold_rest)
     return result, key, hit, trajectory, settings
 
